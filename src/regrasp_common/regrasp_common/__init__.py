@@ -1,0 +1,1 @@
+"""Plumbing shared by every regrasp node and tool (no control logic lives here)."""

@@ -1,0 +1,71 @@
+"""Declare a node's parameters from config sections: one source for names, ranges and text."""
+from __future__ import annotations
+
+import dataclasses
+import typing
+from typing import Any
+
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                ParameterType)
+
+from rclpy.parameter import Parameter
+
+from regrasp_common.config import (SECTIONS, ConfigError, RegraspConfig, section_from_mapping)
+
+_PTYPE = {bool: ParameterType.PARAMETER_BOOL, float: ParameterType.PARAMETER_DOUBLE,
+          int: ParameterType.PARAMETER_INTEGER, str: ParameterType.PARAMETER_STRING}
+_ARRAY = {float: ParameterType.PARAMETER_DOUBLE_ARRAY, int: ParameterType.PARAMETER_INTEGER_ARRAY,
+          str: ParameterType.PARAMETER_STRING_ARRAY, bool: ParameterType.PARAMETER_BOOL_ARRAY}
+
+
+def _descriptor(name: str, tp, meta) -> ParameterDescriptor:
+    unit = f" [{meta['unit']}]" if meta.get("unit") else ""
+    d = ParameterDescriptor(name=name, description=meta.get("description", "") + unit)
+    if typing.get_origin(tp) is list:
+        d.type = _ARRAY[typing.get_args(tp)[0]]
+    else:
+        d.type = _PTYPE[tp]
+    lo, hi = meta.get("lo"), meta.get("hi")
+    if tp is float and lo is not None and hi is not None:
+        d.floating_point_range = [FloatingPointRange(from_value=float(lo), to_value=float(hi), step=0.0)]
+    elif tp is int and lo is not None and hi is not None:
+        d.integer_range = [IntegerRange(from_value=int(lo), to_value=int(hi), step=0)]
+    return d
+
+
+def declare_section(node, section: str):
+    """Declare `section.*` on the node (values from --params-file) and return the dataclass.
+
+    A missing value or one out of range raises ConfigError naming it, before the node runs.
+    """
+    cls = SECTIONS[section]
+    hints = typing.get_type_hints(cls)
+    values: dict[str, Any] = {}
+    for f in dataclasses.fields(cls):
+        full = f"{section}.{f.name}"
+        tp = hints[f.name]
+        desc = _descriptor(full, tp, f.metadata)
+        has_default = f.default is not dataclasses.MISSING or f.default_factory is not dataclasses.MISSING
+        if has_default:
+            default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+            node.declare_parameter(full, default, desc)
+        else:
+            node.declare_parameter(full, Parameter.Type(desc.type), desc)
+        p = node.get_parameter(full)
+        if p.type_ == p.Type.NOT_SET:
+            raise ConfigError(f"missing parameter '{full}' ({f.metadata.get('description', '')}); "
+                              "pass a config file with --ros-args --params-file")
+        v = p.value
+        if typing.get_origin(tp) is list:
+            v = list(v)
+        values[f.name] = v
+    return section_from_mapping(cls, section, values)
+
+
+def declare_config(node, sections) -> RegraspConfig:
+    """Declare several sections and validate the rules across them."""
+    built = {name: declare_section(node, name) for name in sections}
+    for must in ("bar", "friction", "task"):
+        if must not in built:
+            built[must] = declare_section(node, must)
+    return RegraspConfig(**built).validate()

@@ -1,0 +1,30 @@
+# Everything the supervisor decided this cycle, so that a bag explains a run.
+uint8 PHASE_IDLE=0
+uint8 PHASE_IMPULSE=1
+uint8 PHASE_ENERGY_PUMPING=2
+uint8 PHASE_RELEASE_BRAKE=3
+uint8 PHASE_FREE_FLIGHT=4
+uint8 PHASE_CATCH=5
+uint8 PHASE_SLIDE=6
+uint8 PHASE_HOLD=7
+uint8 PHASE_DONE=8
+uint8 PHASE_ABORT=9
+std_msgs/Header header
+uint8 phase
+string phase_name
+# Energy (10) of the bar-gripper system and the goal energy E'_d, joules.
+float64 energy
+float64 goal_energy
+float64 y
+float64 y_dot
+float64 y_goal
+float64 gripper_height
+float64 gripper_velocity
+# Commands of this cycle: gripper vertical acceleration (m/s^2), friction force (N), normal force (N).
+float64 accel_cmd
+float64 friction_force_cmd
+float64 normal_force_cmd
+# True when the clipped LQR (28) clipped the optimal force to f_min this cycle.
+bool clipped
+# Reason of the last phase transition.
+string reason
