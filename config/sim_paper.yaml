@@ -1,0 +1,44 @@
+# The paper's simulation (Section 5): 0.4 m PVC bar in rubber jaws, 3-DOF arm.
+# A ROS 2 params file: every node reads it with --ros-args --params-file config/sim_paper.yaml,
+# and `regrasp model` / `regrasp demo` read it with --config. Units are SI.
+/**:
+  ros__parameters:
+    bar:
+      length: 0.4
+      mass: 0.156
+      radius: 0.01
+    friction:
+      mu: 0.85
+      nu: 0.8
+      epsilon: 0.005
+    task:
+      y0: 0.05
+      yd: 0.2
+    energy:
+      offset: 0.1
+      delta: 10.0
+      gamma: 40.0
+    catch:
+      normal_force: 9.0
+      clamp_duration: 0.2
+    clqr:
+      q: [5000.0, 100.0]
+      r: 1.0
+      f_min: 0.115
+    gripper:
+      max_normal_force: 60.0
+      max_accel: 150.0
+    loop:
+      control_rate: 1000.0
+    supervision:
+      tracking_timeout: 0.1
+    plant:
+      dt: 0.0001
+      duration: 5.0
+    sim:
+      arm: planar3
+      physics_dt: 0.001
+    camera:
+      rate: 200.0
+      width: 320
+      height: 240
