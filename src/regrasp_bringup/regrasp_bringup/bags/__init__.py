@@ -1,0 +1,11 @@
+"""rosbag2 bags of regrasp runs, ROS-free (rosbags): typestore, writer, reader, errors.
+
+Nothing here imports rclpy, so reports and bag inspection run without a ROS graph.
+"""
+from regrasp_bringup.bags.errors import BagError
+from regrasp_bringup.bags.typestore import regrasp_typestore, interface_msg_files
+from regrasp_bringup.bags.writer import BagWriter, STORAGES
+from regrasp_bringup.bags.reader import BagReader, BagMessage, TopicInfo, open_bag, bag_info
+
+__all__ = ["BagError", "regrasp_typestore", "interface_msg_files", "BagWriter", "STORAGES",
+           "BagReader", "BagMessage", "TopicInfo", "open_bag", "bag_info"]
