@@ -1,0 +1,38 @@
+"""Hold on silence: a gripper that stops hearing commands keeps clamping; it never lets go by silence.
+
+The command topic carries no promise of the next message (forward_command_controller's users' oldest
+complaint). ForceHold remembers the last accepted command; once no command has come for `timeout`
+it reports that it is holding, and the driver keeps sending the same clamping torques. Only a new
+valid command changes the force, including a command of 0 N: letting go is always an explicit act.
+Times are seconds on whatever clock the caller uses (sim time in simulation).
+"""
+from __future__ import annotations
+
+import math
+
+from regrasp_control.gripper.torque import JawDrive, JawTorques
+
+
+class ForceHold:
+    def __init__(self, drive: JawDrive, timeout: float):
+        if not (math.isfinite(timeout) and timeout > 0.0):
+            raise ValueError(f"silence timeout must be > 0 s, got {timeout!r}")
+        self.drive = drive
+        self.timeout = float(timeout)
+        self.last: JawTorques | None = None
+        self._last_time: float | None = None
+
+    def command(self, normal_force: float, now: float) -> JawTorques:
+        """A new command: accepted (and remembered) or ValueError, which leaves the hold as it was."""
+        out = self.drive.torques_for(normal_force)
+        self.last = out
+        self._last_time = float(now)
+        return out
+
+    def silent(self, now: float) -> bool:
+        """True once a command was accepted and none came for longer than the timeout."""
+        return self._last_time is not None and (now - self._last_time) > self.timeout
+
+    def held(self, now: float) -> JawTorques | None:
+        """The torques to keep sending while silent (the last accepted ones), else None."""
+        return self.last if self.silent(now) else None

@@ -1,0 +1,53 @@
+"""The paper's normal force f_N to the torques of the two jaw actuators.
+
+f_N is the total normal force (docs/architecture.md): friction can give mu * f_N, and each of the two
+jaws presses with f_N / 2. A jaw is a finger on an actuator's shaft; the pad touches the bar at
+`lever_arm` from the shaft's axis, so the torque that presses the pad with F is tau = F * lever_arm.
+A positive torque closes the jaw. The actuator gives at most `torque_limit`; above that the command
+is clamped and reported as saturated. A force that is not a number or negative cannot be meant: it is
+refused (ValueError naming it), never turned into an opening torque.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+JAWS = 2   # two opposing jaws share f_N equally
+
+
+@dataclass(frozen=True)
+class JawTorques:
+    """What the driver sends for one normal force command."""
+    commanded_force: float          # f_N asked, N
+    applied_force: float            # f_N the clamped torques give, N
+    torques: tuple[float, float]    # [left, right], N m, positive closes
+    saturated: bool                 # the actuator limit cut the command
+
+
+@dataclass(frozen=True)
+class JawDrive:
+    """Jaw geometry and actuator limit."""
+    lever_arm: float      # m, actuator axis to the pad's contact
+    torque_limit: float   # N m, largest torque each jaw actuator may be asked for
+
+    def __post_init__(self):
+        for name in ("lever_arm", "torque_limit"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0.0):
+                raise ValueError(f"JawDrive.{name} must be a positive finite number, got {v!r}")
+
+    @property
+    def max_normal_force(self) -> float:
+        """The largest f_N the two actuators can give."""
+        return JAWS * self.torque_limit / self.lever_arm
+
+    def torques_for(self, normal_force: float) -> JawTorques:
+        f = normal_force
+        if isinstance(f, bool) or not isinstance(f, (int, float)) or not math.isfinite(f):
+            raise ValueError(f"normal force must be a finite number of newtons, got {f!r}")
+        if f < 0.0:
+            raise ValueError(f"normal force must be >= 0 N (jaws can only press), got {f!r} N")
+        tau = (f / JAWS) * self.lever_arm
+        saturated = tau > self.torque_limit
+        tau = min(tau, self.torque_limit)
+        return JawTorques(float(f), JAWS * tau / self.lever_arm, (tau, tau), saturated)
