@@ -66,6 +66,10 @@ class BagWriter:
     def has_topic(self, topic: str) -> bool:
         return topic in self._connections
 
+    def topic_types(self) -> dict[str, str]:
+        """Topic -> type of every topic added."""
+        return {t: c.msgtype for t, c in self._connections.items()}
+
     # --- messages -----------------------------------------------------------------------------
     def write(self, topic: str, timestamp_ns: int, data: bytes | memoryview) -> None:
         """Append one serialized (CDR) message at `timestamp_ns` (nanoseconds)."""

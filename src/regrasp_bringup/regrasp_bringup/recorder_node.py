@@ -1,0 +1,281 @@
+"""Recorder: writes every topic of the graph (or those it is given) into a rosbag2 bag.
+
+Subscriptions are raw (`raw=True`): the callback gets the exact wire bytes, which go into the bag
+unchanged (re-serializing an rclpy message can add padding that strict readers reject). Each topic's
+subscription QoS follows its publishers, as rosbag2's recorder does: reliable when every publisher
+is reliable, else best effort (images from a best-effort camera driver); transient local when every
+publisher is. A topic whose publishers are not known yet gets best effort for sensor types and
+reliable for the rest, upgraded once its publishers appear if nothing was received yet.
+
+Timestamps in the bag are the receive time on this node's clock (sim time when `use_sim_time` is
+true, as `ros2 bag record --use-sim-time`); the messages keep their header stamps, which reports
+use. `stamp_source: header` writes the header stamp instead where a message has one.
+
+The bag is flushed every `flush_period_s` (steady clock) so a crash loses at most that much, and
+`close()` (idempotent; called by run_node on Ctrl-C / SIGTERM, whose handlers rclpy installs)
+writes the index and metadata.yaml.
+
+Parameters: bag_dir, storage (mcap | sqlite3), topics (names, or name:type; empty: every topic
+discovered), exclude, stamp_source (receive | header), flush_period_s, discovery_period_s.
+"""
+from __future__ import annotations
+
+import importlib
+import struct
+import time
+from pathlib import Path
+
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from regrasp_bringup.bags import BagError, BagWriter, STORAGES, regrasp_typestore
+from regrasp_bringup.bags.writer import offered_qos
+from regrasp_common.node_main import run_node
+
+NODE_NAME = "recorder"
+# Depth of each recording subscription: room for bursts while the executor writes (an image is
+# ~0.2 MB, so 100 of them are ~23 MB at worst).
+RECORD_DEPTH = 100
+# Types that a camera driver may publish best effort; without known publishers they are
+# subscribed best effort, which matches reliable and best-effort publishers alike.
+SENSOR_TYPES = frozenset({"sensor_msgs/msg/Image", "sensor_msgs/msg/CompressedImage",
+                          "sensor_msgs/msg/CameraInfo", "sensor_msgs/msg/PointCloud2",
+                          "sensor_msgs/msg/LaserScan", "sensor_msgs/msg/Imu"})
+DEFAULT_EXCLUDE = ("/parameter_events",)
+STAMP_SOURCES = ("receive", "header")
+_CDR_HEADER_BYTES = 4  # encapsulation: 2 bytes kind (0x0001 little endian CDR), 2 bytes options
+
+
+def message_class(type_name: str):
+    """The rclpy message class of 'pkg/msg/Name'."""
+    try:
+        pkg, kind, name = type_name.split("/")
+        return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
+    except (ValueError, ImportError, AttributeError) as exc:
+        raise BagError(f"message type '{type_name}' is not importable in this environment: {exc}") \
+            from exc
+
+
+def is_hidden(topic: str) -> bool:
+    """Hidden topics (a name part starting with '_', e.g. actions' internals), as ROS 2 hides them."""
+    return any(part.startswith("_") for part in topic.split("/"))
+
+
+def header_stamp_ns(data: bytes) -> int:
+    """The stamp of a serialized message whose first field is std_msgs/Header (0 if unreadable)."""
+    if len(data) < _CDR_HEADER_BYTES + 8:
+        return 0
+    endian = "<" if data[1] == 1 else ">"
+    sec, nsec = struct.unpack_from(endian + "iI", data, _CDR_HEADER_BYTES)
+    return max(0, sec * 1_000_000_000 + nsec)
+
+
+def _default_bag_dir() -> str:
+    return time.strftime("bag_%Y%m%d_%H%M%S")
+
+
+class RecorderNode(Node):
+    """Records raw messages of `topics` ([(name, type)], names with type None, or None: all)."""
+
+    def __init__(self, topics: list[tuple[str, str | None]] | None = None,
+                 bag_dir: str | Path | None = None, storage: str | None = None, *,
+                 stamp_source: str | None = None, exclude: list[str] | None = None,
+                 flush_period_s: float | None = None, discovery_period_s: float | None = None,
+                 node_name: str = NODE_NAME, **node_kwargs):
+        super().__init__(node_name, **node_kwargs)
+        p = self._declare_parameters()
+        self.bag_dir = Path(bag_dir if bag_dir is not None else (p["bag_dir"] or _default_bag_dir()))
+        self.storage = storage if storage is not None else p["storage"]
+        self.stamp_source = stamp_source if stamp_source is not None else p["stamp_source"]
+        if self.stamp_source not in STAMP_SOURCES:
+            raise BagError(f"recorder: stamp_source '{self.stamp_source}' is not one of "
+                           f"{', '.join(STAMP_SOURCES)}")
+        self.exclude = set(exclude if exclude is not None else p["exclude"])
+        if topics is None and p["topics"]:
+            topics = [tuple(t.split(":", 1)) if ":" in t else (t, None) for t in p["topics"]]
+        # Wanted topics -> type (None: take it from the graph). None as a whole: everything.
+        self._wanted: dict[str, str | None] | None = None if topics is None else {
+            name: typ for name, typ in topics}
+        self._typestore = regrasp_typestore()
+        self._writer = BagWriter(self.bag_dir, self.storage, self._typestore)
+        self._subs: dict[str, object] = {}
+        self._fallback_qos: set[str] = set()  # subscribed before any publisher was known
+        self._has_header: dict[str, bool] = {}
+        self._received: dict[str, int] = {}
+        self._write_errors: dict[str, str] = {}
+        self.skipped: dict[str, str] = {}  # topic -> why it is not recorded
+        self._closed = False
+
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._flush_timer = self.create_timer(
+            flush_period_s if flush_period_s is not None else p["flush_period_s"], self.flush,
+            clock=steady)
+        self._discovery_timer = self.create_timer(
+            discovery_period_s if discovery_period_s is not None else p["discovery_period_s"],
+            self._discover, clock=steady)
+        if self._wanted is not None:
+            for name, typ in self._wanted.items():
+                if typ is not None:
+                    self._subscribe(name, typ)
+        self._discover()
+        self.get_logger().info(f"recording into {self.bag_dir} ({self.storage}); topics: "
+                               f"{'all' if self._wanted is None else ', '.join(self._wanted)}")
+
+    def _declare_parameters(self) -> dict:
+        def d(desc, ptype, **kw):
+            return ParameterDescriptor(description=desc, type=ptype, **kw)
+        rng = [FloatingPointRange(from_value=0.01, to_value=60.0, step=0.0)]
+        self.declare_parameter("bag_dir", "", d(
+            "directory of the bag to create (must not exist); empty: bag_<date>_<time>",
+            ParameterType.PARAMETER_STRING))
+        self.declare_parameter("storage", "mcap", d(
+            f"storage plugin: {' or '.join(STORAGES)}", ParameterType.PARAMETER_STRING))
+        self.declare_parameter("topics", [""], d(
+            "topics to record, 'name' or 'name:pkg/msg/Type'; empty: every topic of the graph",
+            ParameterType.PARAMETER_STRING_ARRAY))
+        self.declare_parameter("exclude", list(DEFAULT_EXCLUDE), d(
+            "topics never recorded when recording the whole graph",
+            ParameterType.PARAMETER_STRING_ARRAY))
+        self.declare_parameter("stamp_source", "receive", d(
+            "bag timestamp: 'receive' (time of arrival on this node's clock) or 'header' "
+            "(the message's header stamp where it has one)", ParameterType.PARAMETER_STRING))
+        self.declare_parameter("flush_period_s", 0.5, d(
+            "how often the bag is written to disk (steady clock) [s]",
+            ParameterType.PARAMETER_DOUBLE, floating_point_range=rng))
+        self.declare_parameter("discovery_period_s", 0.5, d(
+            "how often the graph is searched for new topics and publishers (steady clock) [s]",
+            ParameterType.PARAMETER_DOUBLE, floating_point_range=rng))
+        get = self.get_parameter
+        return {"bag_dir": get("bag_dir").value, "storage": get("storage").value,
+                "topics": [t for t in get("topics").value if t],
+                "exclude": [t for t in get("exclude").value if t],
+                "stamp_source": get("stamp_source").value,
+                "flush_period_s": get("flush_period_s").value,
+                "discovery_period_s": get("discovery_period_s").value}
+
+    # --- subscriptions ------------------------------------------------------------------------
+    def _publisher_qos(self, topic: str) -> tuple[bool, bool] | None:
+        """(all reliable, all transient local) over the topic's publishers; None if none known."""
+        infos = self.get_publishers_info_by_topic(topic)
+        if not infos:
+            return None
+        reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
+        latched = all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
+        return reliable, latched
+
+    def _subscribe(self, topic: str, msgtype: str) -> None:
+        if self._closed:
+            return
+        if msgtype not in self._typestore.fielddefs:
+            if topic not in self.skipped:
+                self.skipped[topic] = f"type '{msgtype}' has no definition"
+                self.get_logger().warning(f"not recording '{topic}': type '{msgtype}' has no "
+                                          "definition (not Jazzy, not regrasp_interfaces)")
+            return
+        try:
+            cls = message_class(msgtype)
+        except BagError as exc:
+            self.skipped[topic] = str(exc)
+            self.get_logger().warning(f"not recording '{topic}': {exc}")
+            return
+        offered = self._publisher_qos(topic)
+        reliable, latched = offered if offered else (msgtype not in SENSOR_TYPES, False)
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=RECORD_DEPTH,
+                         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+        if not self._writer.has_topic(topic):
+            self._writer.add_topic(topic, msgtype, [offered_qos(reliable, latched)])
+            fields = self._typestore.fielddefs[msgtype][1]
+            self._has_header[topic] = bool(fields) and fields[0][1][0] == 2 and \
+                fields[0][1][1] == "std_msgs/msg/Header"
+            self._received.setdefault(topic, 0)
+        old = self._subs.get(topic)
+        self._subs[topic] = self.create_subscription(
+            cls, topic, lambda data, t=topic: self._on_message(t, data), qos, raw=True)
+        if old is not None:
+            self.destroy_subscription(old)
+        if offered is None:
+            self._fallback_qos.add(topic)
+        else:
+            self._fallback_qos.discard(topic)
+
+    def _discover(self) -> None:
+        """Subscribe to new topics of the graph; fit the QoS of topics whose publishers appeared."""
+        if self._closed:
+            return
+        for name, types in self.get_topic_names_and_types():
+            if self._wanted is None:
+                if name in self.exclude or is_hidden(name):
+                    continue
+            elif name not in self._wanted:
+                continue
+            if name in self._subs:
+                if name in self._fallback_qos and self._received.get(name, 0) == 0 and \
+                        self._publisher_qos(name) is not None:
+                    self._subscribe(name, self._writer.topic_types()[name])
+                continue
+            if name in self.skipped:
+                continue
+            want = self._wanted.get(name) if self._wanted is not None else None
+            if want is not None and want not in types:
+                continue  # subscribed at construction with the given type
+            if len(types) != 1:
+                self.skipped[name] = f"several types on one topic: {', '.join(types)}"
+                self.get_logger().warning(f"not recording '{name}': {self.skipped[name]}")
+                continue
+            self._subscribe(name, types[0])
+
+    # --- messages -----------------------------------------------------------------------------
+    def _on_message(self, topic: str, data: bytes) -> None:
+        if self._closed:
+            return
+        stamp = self.get_clock().now().nanoseconds
+        if self.stamp_source == "header" and self._has_header.get(topic):
+            stamp = header_stamp_ns(data) or stamp
+        try:
+            self._writer.write(topic, stamp, data)
+        except Exception as exc:  # keep recording the other topics; report once per topic
+            if topic not in self._write_errors:
+                self._write_errors[topic] = str(exc)
+                self.get_logger().error(f"cannot write a message of '{topic}': {exc}")
+            return
+        self._received[topic] += 1
+
+    def counts(self) -> dict[str, int]:
+        """Messages received and written, per recorded topic."""
+        return dict(self._received)
+
+    def recorded_topics(self) -> dict[str, str]:
+        """Topic -> type of everything subscribed so far."""
+        return self._writer.topic_types()
+
+    def flush(self) -> None:
+        if not self._closed:
+            self._writer.flush()
+
+    def close(self) -> None:
+        """Stop recording and finish the bag (readable with any rosbag2 reader). Idempotent."""
+        if self._closed:
+            return
+        self._closed = True
+        for sub in self._subs.values():
+            self.destroy_subscription(sub)
+        self._subs.clear()
+        self._writer.close()
+        total = sum(self._received.values())
+        self.get_logger().info(f"bag {self.bag_dir} closed: {total} messages on "
+                               f"{len(self._received)} topics")
+
+    def destroy_node(self):
+        self.close()
+        return super().destroy_node()
+
+
+def main(args=None):
+    return run_node(lambda: RecorderNode(), args)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,90 @@
+"""RecorderNode in an in-process graph: every message reaches the bag, readable by two readers."""
+from __future__ import annotations
+
+import pytest
+
+from bags_graph import TOPIC_TYPES, run_graph
+from regrasp_common import topics
+
+pytestmark = pytest.mark.ros
+
+ROUNDS = 120
+IMAGE_EVERY = 2
+
+
+def _record(ctx, tmp_path, storage, **kw):
+    from regrasp_bringup.recorder_node import RecorderNode
+    rec = RecorderNode(bag_dir=tmp_path / "bag", storage=storage, context=ctx, **kw)
+    pubs = run_graph(ctx, rec, ROUNDS, IMAGE_EVERY)
+    counts = rec.counts()
+    rec.close()
+    rec.close()  # idempotent
+    rec.destroy_node()
+    return tmp_path / "bag", pubs.sent, counts
+
+
+@pytest.mark.parametrize("given", [True, False], ids=["given-topics", "discovered"])
+def test_recorded_mcap_reads_back_with_rosbags_and_mcap(ros_context, tmp_path, given):
+    topic_list = list(TOPIC_TYPES.items()) if given else None
+    bag, sent, counts = _record(ros_context, tmp_path, "mcap", topics=topic_list)
+    assert sent[topics.CAMERA_IMAGE] == ROUNDS // IMAGE_EVERY
+    for t, n in sent.items():
+        assert counts[t] == n, f"{t}: recorded {counts[t]} of {n}"
+
+    # rosbags' reader, with only the bag's embedded definitions (no default typestore).
+    from rosbags.highlevel import AnyReader
+    got = {t: 0 for t in sent}
+    last_y = None
+    with AnyReader([bag]) as reader:
+        for conn, ts, raw in reader.messages():
+            msg = reader.deserialize(raw, conn.msgtype)
+            if conn.topic in got:
+                got[conn.topic] += 1
+            if conn.topic == topics.OBJECT_STATE:
+                last_y = msg.y
+            if conn.topic == topics.CAMERA_IMAGE:
+                assert (msg.width, msg.height, len(msg.data)) == (320, 240, 320 * 240 * 3)
+        assert {c.topic: c.msgtype for c in reader.connections if c.topic in sent} == TOPIC_TYPES
+    assert got == sent
+    assert last_y == pytest.approx(0.1 + 0.001 * (ROUNDS - 1))
+
+    # The independent mcap reader with its ROS 2 decoder.
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    (mcap_file,) = bag.glob("*.mcap")
+    got = {t: 0 for t in sent}
+    with open(mcap_file, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        schemas = {s.name for s in reader.get_summary().schemas.values()}
+        assert "regrasp_interfaces/msg/SupervisorStatus" in schemas
+        for schema, channel, message, decoded in reader.iter_decoded_messages():
+            if channel.topic in got:
+                got[channel.topic] += 1
+            if channel.topic == topics.SUPERVISOR_STATUS:
+                assert decoded.phase_name == "SLIDE"
+    assert got == sent
+
+
+def test_sqlite3_storage_and_header_stamps(ros_context, tmp_path):
+    from regrasp_bringup.bags import open_bag
+    bag, sent, counts = _record(ros_context, tmp_path, "sqlite3", topics=list(TOPIC_TYPES.items()),
+                                stamp_source="header")
+    assert list(bag.glob("*.db3"))
+    with open_bag(bag) as b:
+        assert b.storage == "sqlite3"
+        assert {t: i.count for t, i in b.topics.items()} == sent
+        stamps = [m.timestamp_ns for m in b.messages([topics.OBJECT_STATE])]
+        ys = [b.deserialize(m).y for m in b.messages([topics.OBJECT_STATE])]
+    # With stamp_source=header the bag time is the message's stamp: 5 ms apart from 1 s.
+    assert stamps == [1_000_000_000 + 5_000_000 * i for i in range(ROUNDS)]
+    assert ys == pytest.approx([0.1 + 0.001 * i for i in range(ROUNDS)])
+
+
+def test_bad_storage_and_existing_bag_are_refused(ros_context, tmp_path):
+    from regrasp_bringup.bags import BagError
+    from regrasp_bringup.recorder_node import RecorderNode
+    with pytest.raises(BagError, match="unknown storage 'zip'"):
+        RecorderNode(topics=[], bag_dir=tmp_path / "a", storage="zip", context=ros_context)
+    (tmp_path / "b").mkdir()
+    with pytest.raises(BagError, match="exists already"):
+        RecorderNode(topics=[], bag_dir=tmp_path / "b", storage="mcap", context=ros_context)
