@@ -1,0 +1,274 @@
+"""The gripper driver's core, ROS-free: jaw torque commands in, goal currents out, jaw states back,
+and the safe state machine.
+
+States: CLOSED -> (start) -> RUNNING -> FAULT -> (reset) -> RUNNING; close() -> CLOSED.
+- start(): per servo, with torque off: Bus Watchdog 0 (clears an old trip), Operating Mode 0
+  (current control), Current Limit; then Goal Current 0, Torque Enable 1, Bus Watchdog armed.
+  The watchdog makes the servos stop by themselves if this process dies or the bus goes silent.
+- cycle(): one sync write of Goal Current for the command in force, one sync read of Present
+  Current, Velocity and Position of both jaws. A cycle that fails to communicate is counted;
+  `max_comm_failures` in a row, or any servo's hardware alert, end in FAULT.
+- FAULT (the safe state): torque off on every servo that answers (both jaws released together, no
+  jaw pushing alone), no goal current is sent any more, commands are refused, `fault` says why.
+  A servo that cannot be reached stops by its own watchdog. reset() reboots servos with hardware
+  errors and runs start() again.
+Silence of the commander is not a fault: the last good command stands (never let go by silence),
+and `holding_on_silence` reports it once `command_timeout` passes.
+"""
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+from regrasp_hardware.dynamixel import control_table as ct
+from regrasp_hardware.dynamixel.bus import DynamixelBus, DynamixelCommError, DynamixelServoError
+from regrasp_hardware.dynamixel.calibration import CurrentTorqueCalibration
+
+
+HEALTH_CHECK_EVERY = 10  # cycles between reads of Torque Enable, Hardware Error Status, Bus Watchdog
+
+
+class DriverState(enum.Enum):
+    CLOSED = "closed"
+    RUNNING = "running"
+    FAULT = "fault"
+
+
+class CommandError(ValueError):
+    """A jaw command that cannot be used (wrong length, not finite); the last good one stands."""
+
+
+@dataclass(frozen=True)
+class GripperSettings:
+    port: str
+    baudrate: int
+    ids: tuple[int, int]                 # [left, right]
+    direction: tuple[int, int]           # +1: positive current closes
+    zero_position: tuple[int, int]       # ticks at jaw position 0 (open)
+    calibration: CurrentTorqueCalibration
+    current_limit: float                 # A
+    lever_arm: float                     # m
+    bus_watchdog: float                  # s
+    command_timeout: float               # s
+    max_comm_failures: int
+
+    @classmethod
+    def from_section(cls, hw) -> "GripperSettings":
+        """From regrasp_common.sections.hardware.Hardware (already validated)."""
+        return cls(port=hw.gripper_port, baudrate=hw.gripper_baudrate, ids=tuple(hw.gripper_ids),
+                   direction=tuple(hw.gripper_direction), zero_position=tuple(hw.gripper_zero_position),
+                   calibration=CurrentTorqueCalibration.from_table(hw.calibration_current,
+                                                                   hw.calibration_torque),
+                   current_limit=hw.current_limit, lever_arm=hw.jaw_lever_arm,
+                   bus_watchdog=hw.bus_watchdog, command_timeout=hw.command_timeout,
+                   max_comm_failures=hw.max_comm_failures)
+
+    @property
+    def current_limit_units(self) -> int:
+        return min(ct.CURRENT_LIMIT_MAX_UNITS, int(self.current_limit / ct.CURRENT_UNIT_A))
+
+    @property
+    def watchdog_units(self) -> int:
+        return max(1, min(ct.WATCHDOG_MAX_UNITS, round(self.bus_watchdog / ct.WATCHDOG_UNIT_S)))
+
+
+@dataclass(frozen=True)
+class JawSample:
+    """Both jaws after one cycle, [left, right]; position in m (0 open, positive closes)."""
+    position: tuple[float, float]
+    velocity: tuple[float, float]       # m/s
+    effort: tuple[float, float]         # N m, jaw torque from the present current, positive closes
+    current: tuple[float, float]        # A, positive closes
+    goal_current: tuple[float, float]   # A sent this cycle, positive closes
+    saturated: bool                     # the current limit or the table's end cut the command
+
+
+class GripperDriverCore:
+    def __init__(self, settings: GripperSettings, *, bus_factory: Callable[..., DynamixelBus] = DynamixelBus):
+        self.s = settings
+        self._bus_factory = bus_factory
+        self.bus: DynamixelBus | None = None
+        self.state = DriverState.CLOSED
+        self.fault = ""
+        self.hardware_errors: dict[int, int] = {i: 0 for i in settings.ids}
+        self.comm_failures = 0
+        self.cycles = 0
+        self.command: tuple[float, float] = (0.0, 0.0)
+        self.command_time: float | None = None
+        self.last_sample: JawSample | None = None
+        self.on_fault: Callable[[str], None] | None = None
+
+    # -- lifecycle --------------------------------------------------------------------------
+    def start(self) -> None:
+        """Open the bus and configure both servos; raises DynamixelCommError / DynamixelServoError."""
+        if self.bus is None:
+            self.bus = self._bus_factory(self.s.port, self.s.baudrate, list(self.s.ids))
+        b = self.bus
+        for i in self.s.ids:
+            model = b.ping(i)
+            if model != ct.MODEL_NUMBER_MX106_2:
+                raise DynamixelServoError(f"servo {i} at {self.s.port} is model {model}, not an "
+                                          f"MX-106(2.0) ({ct.MODEL_NUMBER_MX106_2})", i, 0)
+        for i in self.s.ids:
+            b.write(i, ct.TORQUE_ENABLE, 0)          # EEPROM (mode, limit) is writable only now
+            b.write(i, ct.BUS_WATCHDOG, 0)           # clears a previous watchdog trip
+            b.write(i, ct.OPERATING_MODE, ct.OPERATING_MODE_CURRENT)
+            b.write(i, ct.CURRENT_LIMIT, self.s.current_limit_units)
+            b.write(i, ct.GOAL_CURRENT, 0)
+        for i in self.s.ids:
+            b.write(i, ct.TORQUE_ENABLE, 1)
+            b.write(i, ct.BUS_WATCHDOG, self.s.watchdog_units)
+        self.command = (0.0, 0.0)
+        self.command_time = None
+        self.comm_failures = 0
+        self.hardware_errors = {i: 0 for i in self.s.ids}
+        self.fault = ""
+        self.state = DriverState.RUNNING
+
+    def close(self) -> None:
+        """Orderly stop: goal current 0 and torque off (best effort), then the port closes."""
+        if self.bus is not None:
+            if self.state is DriverState.RUNNING:
+                self._torque_off_all()
+            self.bus.close()
+            self.bus = None
+        self.state = DriverState.CLOSED
+
+    def reset(self) -> None:
+        """Leave FAULT: reboot servos that report hardware errors, then configure again."""
+        if self.bus is None:
+            self.start()
+            return
+        for i in self.s.ids:
+            try:
+                if self.bus.read(i, ct.HARDWARE_ERROR_STATUS):
+                    self.bus.reboot(i)
+            except (DynamixelCommError, DynamixelServoError):
+                pass  # start() below names the servo that still fails
+        self.start()
+
+    # -- commands ---------------------------------------------------------------------------
+    def set_command(self, torques: Sequence[float], now: float) -> None:
+        """[tau_left, tau_right] N m, positive closes. Refused in FAULT or when malformed."""
+        t = list(torques)
+        if len(t) != 2:
+            raise CommandError(f"jaw command needs 2 torques [left, right], got {len(t)}: {t}")
+        if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in t):
+            raise CommandError(f"jaw command has a non-finite torque: {t}")
+        if self.state is not DriverState.RUNNING:
+            raise CommandError(f"driver is {self.state.value} ({self.fault or 'not started'}); "
+                               f"command {t} refused")
+        self.command = (float(t[0]), float(t[1]))
+        self.command_time = now
+
+    def holding_on_silence(self, now: float) -> bool:
+        return self.command_time is not None and now - self.command_time > self.s.command_timeout
+
+    def goal_current_units(self, torque: float, jaw: int) -> tuple[int, bool]:
+        """Goal Current register value for a jaw torque (positive closes) and whether it was cut."""
+        amps = self.s.calibration.current_for_torque(torque)
+        saturated = abs(torque) > self.s.calibration.max_torque
+        limit = self.s.current_limit_units
+        units = int(round(amps / ct.CURRENT_UNIT_A))
+        if abs(units) > limit:
+            units, saturated = int(math.copysign(limit, units)), True
+        return self.s.direction[jaw] * units, saturated
+
+    # -- the cycle --------------------------------------------------------------------------
+    def cycle(self) -> JawSample | None:
+        """One bus cycle; None when it could not read the jaws (or in FAULT)."""
+        if self.state is not DriverState.RUNNING or self.bus is None:
+            return None
+        goal, saturated = {}, False
+        for jaw, i in enumerate(self.s.ids):
+            goal[i], sat = self.goal_current_units(self.command[jaw], jaw)
+            saturated |= sat
+        try:
+            self.bus.write_goal_currents(goal)
+            raw, errors = self.bus.read_state()
+        except DynamixelCommError as exc:
+            self.comm_failures += 1
+            if self.comm_failures >= self.s.max_comm_failures:
+                self._enter_fault(f"communication lost: {self.comm_failures} bus cycles in a row "
+                                  f"failed, last: {exc}")
+            return None
+        self.comm_failures = 0
+        self.cycles += 1
+        alerted = [i for i, e in errors.items() if e & ct.ERROR_ALERT_BIT]
+        if alerted:
+            self._hardware_fault(alerted)
+            return None
+        if self.cycles % HEALTH_CHECK_EVERY == 0 and not self._health_ok():
+            return None
+        sample = self._convert(raw, goal, saturated)
+        self.last_sample = sample
+        return sample
+
+    def _convert(self, raw, goal, saturated) -> JawSample:
+        pos, vel, eff, cur, gc = [], [], [], [], []
+        for jaw, i in enumerate(self.s.ids):
+            d = self.s.direction[jaw]
+            current_u, velocity_u, ticks = raw[i]
+            theta = d * (ticks - self.s.zero_position[jaw]) * 2.0 * math.pi / ct.POSITION_TICKS_PER_REV
+            omega = d * velocity_u * ct.VELOCITY_UNIT_RAD_S
+            amps = d * current_u * ct.CURRENT_UNIT_A
+            pos.append(self.s.lever_arm * math.sin(theta))
+            vel.append(self.s.lever_arm * math.cos(theta) * omega)
+            cur.append(amps)
+            eff.append(self.s.calibration.torque_for_current(amps))
+            gc.append(d * goal[i] * ct.CURRENT_UNIT_A)
+        return JawSample(tuple(pos), tuple(vel), tuple(eff), tuple(cur), tuple(gc), saturated)
+
+    # -- faults -----------------------------------------------------------------------------
+    def _health_ok(self) -> bool:
+        try:
+            health = self.bus.read_health()
+        except DynamixelCommError:
+            return True  # counted as a failed cycle by the next cycle if it persists
+        problems = []
+        for i, (torque, hw_error, watchdog) in health.items():
+            if hw_error:
+                self.hardware_errors[i] = hw_error
+                problems.append(f"servo {i}: hardware error 0x{hw_error:02x} "
+                                f"({ct.describe_hardware_error(hw_error)})")
+            elif watchdog == ct.WATCHDOG_TRIPPED:
+                problems.append(f"servo {i}: bus watchdog tripped (the bus was silent for more "
+                                f"than {self.s.watchdog_units * ct.WATCHDOG_UNIT_S:.2f} s); it stopped")
+            elif not torque:
+                problems.append(f"servo {i}: torque went off by itself (a reboot or brown-out?)")
+        if problems:
+            self._enter_fault("; ".join(problems))
+            return False
+        return True
+
+    def _hardware_fault(self, alerted: list[int]) -> None:
+        parts = []
+        for i in alerted:
+            try:
+                bits = self.bus.read(i, ct.HARDWARE_ERROR_STATUS)
+            except (DynamixelCommError, DynamixelServoError) as exc:
+                parts.append(f"servo {i}: hardware alert, status unreadable ({exc})")
+                continue
+            self.hardware_errors[i] = bits
+            parts.append(f"servo {i}: hardware error 0x{bits:02x} ({ct.describe_hardware_error(bits)})")
+        self._enter_fault("; ".join(parts))
+
+    def _enter_fault(self, reason: str) -> None:
+        self.state = DriverState.FAULT
+        self.fault = reason
+        self._torque_off_all()
+        if self.on_fault is not None:
+            self.on_fault(reason)
+
+    def _torque_off_all(self) -> None:
+        for i in self.s.ids:
+            try:
+                self.bus.write(i, ct.GOAL_CURRENT, 0)
+            except (DynamixelCommError, DynamixelServoError):
+                pass  # e.g. a watchdog-tripped servo refuses Goal writes; torque off still works
+            try:
+                self.bus.write(i, ct.TORQUE_ENABLE, 0)
+            except (DynamixelCommError, DynamixelServoError):
+                pass  # unreachable: its Bus Watchdog stops it
