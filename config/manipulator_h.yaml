@@ -41,3 +41,13 @@
       rate: 200.0
       width: 320
       height: 240
+    tracker:
+      mean_filter_window: 3
+      min_valid_frames: 5
+      max_jump: 0.03
+      max_speed: 10.0
+      marker_length: 0.02
+      marker_inset: 0.01
+      jaw_occlusion_length: 0.03
+      scale_memory: 0.5
+      publish_debug_image: false

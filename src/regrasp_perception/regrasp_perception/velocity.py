@@ -126,4 +126,5 @@ class VelocityEstimator:
         self.reset()
         self._samples.append((t, y))
         self._consistent = 1
-        return VelocityEstimate(t=t, y=y, y_dot=math.nan, valid=False, reason=reason)
+        # y is NaN too: the rejected sample may be the glitch, and no wild value leaves here.
+        return VelocityEstimate(t=t, y=math.nan, y_dot=math.nan, valid=False, reason=reason)

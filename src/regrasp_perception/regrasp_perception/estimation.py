@@ -1,0 +1,269 @@
+"""The grasp position y from the three markers, with the bar length as the scale (ROS-free).
+
+Geometry (image plane, pixels). u is the unit vector of the bar axis from the bottom marker to
+the top marker; every point is reduced to its coordinate s along u. With k the scale in pixels
+per metre along the bar, i the marker inset (bar end to marker centre) and L the bar length:
+
+    s_top_centre - s_bottom_centre = (L - 2 i) k          (the scale, no extrinsic calibration)
+    y = i + (s_top_centre - s_jaw) / k                      (the paper's y: top end above the jaws)
+
+The jaws pass in front of the end markers when y is near 0 or L. A marker whose visible span
+along u is shorter than its known length m is partly hidden: its centroid would be biased, so
+its centre is taken from its intact edge instead (the edge away from the jaws and inside the
+search region), s_centre = s_edge -/+ (m/2) k, and k and y are solved with that relation.
+When one end marker is fully hidden, y comes from the other one and the pixel scale and axis of
+a recent frame where both were seen (the camera is on the hand, so the scale changes slowly);
+this is flagged in the measurement, and without a recent scale the measurement is invalid.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from regrasp_perception.markers import Blob, MarkerObservation
+from regrasp_perception.velocity import VelocityEstimate
+
+# A marker whose visible span is shorter than its known length by more than this many pixels
+# (or this fraction of the length, whichever is larger) is treated as partly hidden.
+PARTIAL_TOLERANCE_PX = 1.5
+PARTIAL_TOLERANCE_FRACTION = 0.2
+# Pixel centres within this distance (px, along u) of a blob's extreme form its edge slice.
+EDGE_SLICE_PX = 1.0
+# y may leave [0, L] by this fraction of L (the jaw marker's width, rounding) before it is refused.
+Y_MARGIN_FRACTION = 0.05
+
+FULL = "full"
+PARTIAL = "partial"
+HIDDEN = "hidden"
+
+
+@dataclass(frozen=True)
+class BarMarkerGeometry:
+    """Where the markers are on the bar, metres along its axis."""
+
+    bar_length: float          # L
+    marker_inset: float        # from a bar end to the centre of its marker
+    marker_length: float       # extent of an end marker along the bar
+    jaw_marker_offset: float = 0.0  # added to y: the jaw marker's constant offset from the contact
+    jaw_occlusion_length: float = 0.0  # extent along the bar that the jaws hide around the contact
+
+    def __post_init__(self) -> None:
+        L, i, m = self.bar_length, self.marker_inset, self.marker_length
+        if not (math.isfinite(L) and L > 0.0):
+            raise ValueError(f"bar_length must be > 0 m, got {L!r}")
+        if not (m > 0.0 and 0.0 <= i - m / 2.0 + 1e-12 and i < L / 2.0):
+            raise ValueError(f"marker_inset = {i!r} m and marker_length = {m!r} m must satisfy "
+                             f"m > 0, inset >= m/2 (marker on the bar) and inset < L/2 = {L / 2.0} m")
+        if not (0.0 <= self.jaw_occlusion_length < L):
+            raise ValueError(f"jaw_occlusion_length must be in [0, L = {L}) m, got {self.jaw_occlusion_length!r}")
+        if not math.isfinite(self.jaw_marker_offset):
+            raise ValueError(f"jaw_marker_offset must be finite, got {self.jaw_marker_offset!r}")
+
+    @property
+    def marker_baseline(self) -> float:
+        """Distance between the two end markers' centres, metres."""
+        return self.bar_length - 2.0 * self.marker_inset
+
+
+@dataclass(frozen=True)
+class ScaleReference:
+    """Pixel scale (px/m along the bar) and axis of a frame where both end markers were seen."""
+
+    t: float
+    scale: float
+    axis: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class GraspMeasurement:
+    """y of one image; y is NaN when not valid, reason says why."""
+
+    valid: bool
+    y: float
+    reason: str = ""
+    scale: float = math.nan                 # px per metre along the bar
+    axis: tuple[float, float] | None = None  # unit, image coordinates, bottom -> top
+    top: str = HIDDEN                       # FULL, PARTIAL or HIDDEN
+    bottom: str = HIDDEN
+    scale_from_memory: bool = False
+    # Pixel points for annotation: marker centres used (x, y), None where not used.
+    top_centre: tuple[float, float] | None = None
+    bottom_centre: tuple[float, float] | None = None
+    jaw_centre: tuple[float, float] | None = None
+
+
+def invalid(reason: str, **kw) -> GraspMeasurement:
+    return GraspMeasurement(valid=False, y=math.nan, reason=reason, **kw)
+
+
+@dataclass(frozen=True)
+class _EndMarker:
+    """One end marker reduced to the axis: its centre is a + b k (k the scale)."""
+
+    a: float
+    b: float
+    state: str
+
+
+def _edges(blob: Blob, u: np.ndarray) -> tuple[float, float, bool, bool]:
+    """Subpixel low and high edges of a blob along u, and whether each lies on the ROI border.
+
+    The edge is the mean of the pixel centres in the outermost 1 px slice, moved out by half a
+    pixel: exact for an edge along the pixel grid, and close to the edge for a tilted one,
+    where the slice's centres spread evenly over the last pixel.
+    """
+    s = blob.along(np.zeros(2), u)
+    hi_sel = s > s.max() - EDGE_SLICE_PX
+    lo_sel = s < s.min() + EDGE_SLICE_PX
+    e_hi = float(s[hi_sel].mean()) + 0.5 * EDGE_SLICE_PX
+    e_lo = float(s[lo_sel].mean()) - 0.5 * EDGE_SLICE_PX
+    return e_lo, e_hi, bool(blob.on_border[hi_sel].any()), bool(blob.on_border[lo_sel].any())
+
+
+def _reduce(blob: Blob | None, u: np.ndarray, s_jaw: float, k_guess: float,
+            geom: BarMarkerGeometry) -> _EndMarker | None:
+    """One end marker's centre as a + b k, or None if no intact edge of it is left."""
+    if blob is None:
+        return None
+    c = float(blob.centroid @ u)
+    e_lo, e_hi, hi_border, lo_border = _edges(blob, u)
+    span = e_hi - e_lo
+    expected = geom.marker_length * k_guess
+    short = span < expected - max(PARTIAL_TOLERANCE_PX, PARTIAL_TOLERANCE_FRACTION * expected)
+    # An edge is a real marker edge unless the search region or the jaws may have cut it.
+    band = 0.5 * geom.jaw_occlusion_length * k_guess + EDGE_SLICE_PX
+    hi_ok = not hi_border and abs(e_hi - s_jaw) > band
+    lo_ok = not lo_border and abs(e_lo - s_jaw) > band
+    half = geom.marker_length / 2.0
+    if hi_ok and lo_ok and not short:
+        if e_lo < s_jaw < e_hi:
+            # The jaws cross the middle of the marker: the centroid of what is left is biased,
+            # the two outer edges are not.
+            return _EndMarker(a=0.5 * (e_lo + e_hi), b=0.0, state=FULL)
+        return _EndMarker(a=c, b=0.0, state=FULL)
+    if hi_ok and lo_ok:
+        # Short, yet neither edge is at the jaws or the border: something else hides a part.
+        # Trust the edge away from the jaws.
+        use_hi = abs(e_hi - s_jaw) >= abs(e_lo - s_jaw)
+    elif hi_ok or lo_ok:
+        use_hi = hi_ok
+    else:
+        return None
+    if use_hi:
+        return _EndMarker(a=e_hi, b=-half, state=PARTIAL)
+    return _EndMarker(a=e_lo, b=+half, state=PARTIAL)
+
+
+def _point_on_axis(blob: Blob, u: np.ndarray, s: float) -> tuple[float, float]:
+    """The image point at axis coordinate s on the line through the blob's centroid along u."""
+    c = blob.centroid
+    p = c + (s - float(c @ u)) * u
+    return float(p[0]), float(p[1])
+
+
+def measure_grasp(obs: MarkerObservation, geom: BarMarkerGeometry,
+                  reference: ScaleReference | None = None) -> GraspMeasurement:
+    """y from the markers of one image; reference supplies scale and axis if one end is hidden."""
+    jaw = obs.jaw
+    if jaw is None:
+        return invalid("jaw marker lost")
+    if jaw.on_border.any():
+        return invalid("jaw marker at the image border")
+    if obs.top is None and obs.bottom is None:
+        return invalid("both end markers lost")
+    if obs.top is not None and obs.bottom is not None:
+        d = obs.top.centroid - obs.bottom.centroid
+        n = float(np.hypot(d[0], d[1]))
+        if n < 1.0:
+            return invalid(f"end markers {n:.2f} px apart: cannot form the bar axis")
+        u = d / n
+        k_guess = float(d @ u) / geom.marker_baseline
+    elif reference is not None:
+        u = np.asarray(reference.axis, dtype=float)
+        k_guess = reference.scale
+    else:
+        lost = "top" if obs.top is None else "bottom"
+        return invalid(f"{lost} end marker lost and no recent scale to measure from the other")
+    s_jaw = float(jaw.centroid @ u)
+    top = _reduce(obs.top, u, s_jaw, k_guess, geom)
+    bottom = _reduce(obs.bottom, u, s_jaw, k_guess, geom)
+    if top is not None and bottom is not None:
+        denom = geom.marker_baseline - top.b + bottom.b
+        k = (top.a - bottom.a) / denom
+        from_memory = False
+    elif reference is not None and (top is not None or bottom is not None):
+        k = reference.scale
+        from_memory = True
+    else:
+        return invalid("an end marker is hidden and no recent scale to measure from the other")
+    if not (math.isfinite(k) and k > 0.0):
+        return invalid(f"pixel scale {k!r} px/m is not positive: markers out of order")
+    if top is not None:
+        s_top = top.a + top.b * k
+        y = geom.marker_inset + (s_top - s_jaw) / k
+    else:
+        s_bottom = bottom.a + bottom.b * k
+        y = geom.bar_length - geom.marker_inset - (s_jaw - s_bottom) / k
+    y += geom.jaw_marker_offset
+    axis = (float(u[0]), float(u[1]))
+    kw = dict(scale=k, axis=axis, top=top.state if top else HIDDEN, bottom=bottom.state if bottom else HIDDEN,
+              scale_from_memory=from_memory, jaw_centre=tuple(float(v) for v in jaw.centroid),
+              top_centre=_point_on_axis(obs.top, u, top.a + top.b * k) if top else None,
+              bottom_centre=_point_on_axis(obs.bottom, u, bottom.a + bottom.b * k) if bottom else None)
+    margin = Y_MARGIN_FRACTION * geom.bar_length
+    if not (-margin <= y <= geom.bar_length + margin):
+        return invalid(f"y = {y:.4f} m is off the bar [0, {geom.bar_length}] m: markers misread", **kw)
+    return GraspMeasurement(valid=True, y=float(y), **kw)
+
+
+@dataclass(frozen=True)
+class TrackerOutput:
+    """What one image gives: the state (y, y_dot, valid, reason) and the measurement behind it."""
+
+    estimate: VelocityEstimate
+    measurement: GraspMeasurement
+
+
+class BarTracker:
+    """Images in, the paper's state x = (y, y_dot) out: markers, y, then the velocity estimator.
+
+    Keeps the pixel scale and axis of the latest frame where both end markers were seen, for
+    up to scale_memory seconds, so that y survives an end marker fully hidden by the jaws.
+    """
+
+    def __init__(self, detector, geometry: BarMarkerGeometry, velocity, scale_memory: float = 0.5) -> None:
+        if not (scale_memory >= 0.0):
+            raise ValueError(f"scale_memory must be >= 0 s, got {scale_memory!r}")
+        self.detector = detector
+        self.geometry = geometry
+        self.velocity = velocity
+        self.scale_memory = float(scale_memory)
+        self._reference: ScaleReference | None = None
+
+    def reset(self) -> None:
+        self._reference = None
+        self.velocity.reset()
+
+    def _recent_reference(self, t: float) -> ScaleReference | None:
+        ref = self._reference
+        if ref is None or not (0.0 <= t - ref.t <= self.scale_memory):
+            return None
+        return ref
+
+    def process(self, t: float, rgb: np.ndarray) -> TrackerOutput:
+        """Measure one RGB image stamped t (seconds)."""
+        m = measure_grasp(self.detector.detect(rgb), self.geometry, self._recent_reference(t))
+        return self._step(t, m)
+
+    def lost(self, t: float, reason: str) -> TrackerOutput:
+        """A frame that could not be measured at all (e.g. a malformed image)."""
+        return self._step(t, invalid(reason))
+
+    def _step(self, t: float, m: GraspMeasurement) -> TrackerOutput:
+        if not m.valid:
+            return TrackerOutput(self.velocity.mark_lost(t, m.reason), m)
+        if not m.scale_from_memory and m.top != HIDDEN and m.bottom != HIDDEN:
+            self._reference = ScaleReference(t=t, scale=m.scale, axis=m.axis)
+        return TrackerOutput(self.velocity.update(t, m.y), m)
