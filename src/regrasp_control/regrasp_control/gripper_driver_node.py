@@ -1,0 +1,110 @@
+"""Gripper torque driver: the supervisor's normal force f_N -> torques of the two jaw actuators.
+
+Subscribes /regrasp/normal_force_cmd (NormalForceCommand, f_N total: each jaw presses f_N / 2) and
+publishes /gripper_controller/commands ([tau_left, tau_right], N m, positive closes) and
+/regrasp/gripper_driver/status (GripperDriverStatus) for every command. The torques are clamped to
+the actuator's limit and `saturated` says so. A command that is not finite or is negative is refused
+with a logged error and the last good clamping torques are sent again. When commands stop for
+`silence_timeout`, a timer keeps sending the last clamping torques every `hold_period` with
+`holding_on_silence` set: the driver never lets go by silence (only an explicit 0 N command opens).
+Before the first command it sends nothing.
+
+Parameters (besides use_sim_time): lever_arm [m], torque_limit [N m], silence_timeout [s],
+hold_period [s].
+"""
+from __future__ import annotations
+
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rclpy.node import Node
+from std_msgs.msg import Float64MultiArray
+
+from regrasp_common import qos, topics
+from regrasp_common.config import ConfigError
+from regrasp_common.node_main import run_node
+from regrasp_control.gripper import ForceHold, JawDrive, JawTorques
+from regrasp_interfaces.msg import GripperDriverStatus, NormalForceCommand
+
+NODE_NAME = "gripper_driver"
+# Repeat a saturation warning at most this often (s).
+REPORT_PERIOD = 1.0
+
+
+def declare_float(node: Node, name: str, default: float, description: str, lo: float, hi: float) -> float:
+    desc = ParameterDescriptor(name=name, description=description,
+                               floating_point_range=[FloatingPointRange(from_value=lo, to_value=hi, step=0.0)])
+    return float(node.declare_parameter(name, float(default), desc).value)
+
+
+class GripperDriverNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        lever = declare_float(self, "lever_arm", 0.05,
+                              "Jaw actuator axis to the pad's contact: tau = (f_N / 2) * lever_arm [m]", 1e-4, 1.0)
+        limit = declare_float(self, "torque_limit", 5.0, "Largest torque of each jaw actuator [N m]", 1e-4, 100.0)
+        timeout = declare_float(self, "silence_timeout", 0.1,
+                                "No command for this long: hold the last clamping force [s]", 1e-3, 10.0)
+        period = declare_float(self, "hold_period", 0.01, "Period of the torques sent while holding [s]",
+                               1e-4, 1.0)
+        try:
+            self.hold = ForceHold(JawDrive(lever, limit), timeout)
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from exc
+        self._holding = False
+        self.torque_pub = self.create_publisher(Float64MultiArray, topics.GRIPPER_COMMANDS, qos.CONTROL)
+        self.status_pub = self.create_publisher(GripperDriverStatus, topics.GRIPPER_DRIVER_STATUS, qos.CONTROL)
+        self.create_subscription(NormalForceCommand, topics.NORMAL_FORCE_CMD, self.on_command, qos.CONTROL)
+        self.hold_timer = self.create_timer(period, self.on_hold_timer)
+        self.get_logger().info(f"lever arm {lever} m, torque limit {limit} N m per jaw: f_N up to "
+                               f"{self.hold.drive.max_normal_force:.1f} N")
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def on_command(self, msg: NormalForceCommand) -> None:
+        now = self._now()
+        try:
+            out = self.hold.command(msg.normal_force, now)
+        except ValueError as exc:
+            held = self.hold.last
+            self.get_logger().error(f"rejected normal force command: {exc}; "
+                                    + (f"keeping {held.applied_force:.3f} N" if held else "nothing sent yet"))
+            if held is not None:
+                self._publish(held, commanded=msg.normal_force, holding=False)
+            return
+        if self._holding:
+            self.get_logger().info("commands are back: holding ends")
+        self._holding = False
+        if out.saturated:
+            self.get_logger().warn(
+                f"f_N = {out.commanded_force:.3f} N is beyond the actuators: clamped to {out.applied_force:.3f} N",
+                throttle_duration_sec=REPORT_PERIOD)
+        self._publish(out, commanded=out.commanded_force, holding=False)
+
+    def on_hold_timer(self) -> None:
+        held = self.hold.held(self._now())
+        if held is None:
+            return
+        if not self._holding:
+            self.get_logger().warn(f"no normal force command for {self.hold.timeout} s: holding "
+                                   f"{held.applied_force:.3f} N (never letting go by silence)")
+        self._holding = True
+        self._publish(held, commanded=held.commanded_force, holding=True)
+
+    def _publish(self, out: JawTorques, commanded: float, holding: bool) -> None:
+        self.torque_pub.publish(Float64MultiArray(data=[float(t) for t in out.torques]))
+        status = GripperDriverStatus()
+        status.header.stamp = self.get_clock().now().to_msg()
+        status.commanded_force = float(commanded)
+        status.applied_force = out.applied_force
+        status.jaw_torque = [float(t) for t in out.torques]
+        status.saturated = out.saturated
+        status.holding_on_silence = holding
+        self.status_pub.publish(status)
+
+
+def main(args=None):
+    return run_node(lambda: GripperDriverNode(), args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
