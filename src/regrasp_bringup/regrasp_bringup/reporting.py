@@ -1,0 +1,353 @@
+"""Summary and plots of a regrasp run, from a bag or from in-memory series (ROS-free).
+
+The demo and `regrasp report BAG` write the same files: DIR/summary.json and DIR/plots/*.png.
+Every stream is optional, so a hardware bag (no /sim/ground_truth) is judged on the tracker's y:
+
+- y0, y_final: ground truth when the bag has it, else the tracker's valid states, else the
+  supervisor's y (the key `y_source` says which);
+- y_goal: the supervisor's y_goal (SupervisorStatus), the paper's y_d;
+- error_m = |y_final - y_goal|; success: error_m <= tolerance_m, not dropped, not aborted;
+- dropped: the bar left the jaws (ground truth in_jaws false); without ground truth, an ABORT whose
+  reason mentions a drop; None when nothing tells;
+- regrasp_time_s: from the start of the first phase after IDLE to the start of DONE;
+- phases: each run of one SupervisorStatus phase, with start_s and end_s (relative to t0_s);
+- max_normal_force_n: largest commanded f_N (NormalForceCommand, else SupervisorStatus).
+
+Times are the messages' header stamps (the measurement time: ObjectState carries the image's
+stamp), seconds after t0_s, the earliest stamp of the run; a message without a stamp uses its bag
+timestamp.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from regrasp_common import topics
+
+DEFAULT_TOLERANCE_M = 0.002
+PHASE_NAMES = ("IDLE", "IMPULSE", "ENERGY_PUMPING", "RELEASE_BRAKE", "FREE_FLIGHT", "CATCH",
+               "SLIDE", "HOLD", "DONE", "ABORT")
+PHASE_IDLE, PHASE_DONE, PHASE_ABORT = 0, 8, 9
+PLOT_FILES = ("y.png", "energy.png", "gripper_accel.png", "normal_force.png", "overview.png")
+
+
+@dataclass
+class Stream:
+    """One topic's samples: times t (s, absolute) and named columns of the same length."""
+    t: list = field(default_factory=list)
+    cols: dict = field(default_factory=dict)
+
+    def add(self, t: float, **values) -> None:
+        self.t.append(t)
+        for k, v in values.items():
+            self.cols.setdefault(k, []).append(v)
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def array(self, name: str) -> np.ndarray:
+        return np.asarray(self.cols.get(name, []))
+
+    def times(self, t0: float) -> np.ndarray:
+        return np.asarray(self.t, dtype=float) - t0
+
+
+@dataclass
+class RunSeries:
+    """The streams a report is made of; the demo may fill these directly instead of a bag.
+
+    ground_truth: y, y_dot, in_jaws · tracked: y, y_dot, valid · status: phase, phase_name, energy,
+    goal_energy, y, y_goal, accel_cmd, normal_force_cmd, reason · accel_cmd: accel ·
+    force_cmd: normal_force · driver: applied_force, commanded_force.
+    """
+    ground_truth: Stream = field(default_factory=Stream)
+    tracked: Stream = field(default_factory=Stream)
+    status: Stream = field(default_factory=Stream)
+    accel_cmd: Stream = field(default_factory=Stream)
+    force_cmd: Stream = field(default_factory=Stream)
+    driver: Stream = field(default_factory=Stream)
+    counts: dict = field(default_factory=dict)  # messages per topic, informative
+
+    def t0(self) -> float:
+        starts = [s.t[0] for s in self.streams().values() if len(s)]
+        return min(starts) if starts else 0.0
+
+    def streams(self) -> dict[str, Stream]:
+        return {"ground_truth": self.ground_truth, "tracked": self.tracked, "status": self.status,
+                "accel_cmd": self.accel_cmd, "force_cmd": self.force_cmd, "driver": self.driver}
+
+
+# --- from a bag ----------------------------------------------------------------------------------
+def _stamp_s(msg, bag_ns: int) -> float:
+    st = msg.header.stamp
+    ns = int(st.sec) * 1_000_000_000 + int(st.nanosec)
+    return (ns if ns > 0 else bag_ns) * 1e-9
+
+
+def series_from_bag(bag_path: str | Path) -> RunSeries:
+    """Read the report's streams from a bag (any topic may be missing)."""
+    from regrasp_bringup.bags import open_bag
+    s = RunSeries()
+    wanted = {topics.GROUND_TRUTH, topics.OBJECT_STATE, topics.SUPERVISOR_STATUS,
+              topics.GRIPPER_ACCEL_CMD, topics.NORMAL_FORCE_CMD, topics.GRIPPER_DRIVER_STATUS}
+    with open_bag(bag_path) as bag:
+        s.counts = {name: info.count for name, info in bag.topics.items()}
+        present = sorted(wanted & set(bag.topics))
+        if not present:
+            return s
+        for raw in bag.messages(present):
+            m = bag.deserialize(raw)
+            t = _stamp_s(m, raw.timestamp_ns)
+            if raw.topic == topics.GROUND_TRUTH:
+                s.ground_truth.add(t, y=m.y, y_dot=m.y_dot, in_jaws=bool(m.in_jaws))
+            elif raw.topic == topics.OBJECT_STATE:
+                s.tracked.add(t, y=m.y, y_dot=m.y_dot, valid=bool(m.valid))
+            elif raw.topic == topics.SUPERVISOR_STATUS:
+                s.status.add(t, phase=int(m.phase), phase_name=m.phase_name, energy=m.energy,
+                             goal_energy=m.goal_energy, y=m.y, y_goal=m.y_goal,
+                             accel_cmd=m.accel_cmd, normal_force_cmd=m.normal_force_cmd,
+                             reason=m.reason)
+            elif raw.topic == topics.GRIPPER_ACCEL_CMD:
+                s.accel_cmd.add(t, accel=m.accel.linear.z)
+            elif raw.topic == topics.NORMAL_FORCE_CMD:
+                s.force_cmd.add(t, normal_force=m.normal_force)
+            elif raw.topic == topics.GRIPPER_DRIVER_STATUS:
+                s.driver.add(t, applied_force=m.applied_force, commanded_force=m.commanded_force)
+    return s
+
+
+# --- summary -------------------------------------------------------------------------------------
+def _f(x) -> float | None:
+    """A JSON-safe float (None for missing or non-finite)."""
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def phase_segments(series: RunSeries) -> list[dict]:
+    """Contiguous runs of one supervisor phase: phase, name, start_s, end_s (relative to t0)."""
+    st = series.status
+    if not len(st):
+        return []
+    t = st.times(series.t0())
+    phase, names, reasons = st.cols["phase"], st.cols.get("phase_name"), st.cols.get("reason")
+    out: list[dict] = []
+    for i, p in enumerate(phase):
+        if out and out[-1]["phase"] == p:
+            continue
+        if out:
+            out[-1]["end_s"] = float(t[i])
+        name = (names[i] if names and names[i] else
+                PHASE_NAMES[p] if 0 <= p < len(PHASE_NAMES) else str(p))
+        out.append({"phase": int(p), "name": name, "start_s": float(t[i]), "end_s": float(t[-1]),
+                    "reason": reasons[i] if reasons else ""})
+    return out
+
+
+def summarize(series: RunSeries, tolerance_m: float = DEFAULT_TOLERANCE_M) -> dict:
+    """The run summary (see the module doc for each key)."""
+    if not (tolerance_m > 0 and math.isfinite(tolerance_m)):
+        from regrasp_common.config import ConfigError
+        raise ConfigError(f"tolerance_m = {tolerance_m!r} must be a positive number of metres")
+    t0 = series.t0()
+    gt, tr, st = series.ground_truth, series.tracked, series.status
+    y0 = y_final = None
+    source = None
+    if len(gt):
+        source, y = "ground_truth", gt.array("y")
+        y0, y_final = y[0], y[-1]
+    elif len(tr) and tr.array("valid").any():
+        source, y = "tracker", tr.array("y")[tr.array("valid").astype(bool)]
+        y0, y_final = y[0], y[-1]
+    elif len(st):
+        source, y = "supervisor", st.array("y")
+        y0, y_final = y[0], y[-1]
+    y_goal = st.array("y_goal")[-1] if len(st) else None
+    error = abs(y_final - y_goal) if y_final is not None and y_goal is not None else None
+
+    phases = phase_segments(series)
+    final_phase = phases[-1]["name"] if phases else None
+    aborted = bool(phases) and phases[-1]["phase"] == PHASE_ABORT
+    if len(gt):
+        dropped = not bool(np.all(gt.array("in_jaws").astype(bool)))
+    elif aborted:
+        dropped = "drop" in phases[-1]["reason"].lower()
+    else:
+        dropped = None if not phases else False
+
+    start = next((p["start_s"] for p in phases if p["phase"] != PHASE_IDLE), None)
+    done = next((p["start_s"] for p in phases if p["phase"] == PHASE_DONE), None)
+    regrasp_time = done - start if start is not None and done is not None else None
+
+    if len(series.force_cmd):
+        fmax = np.max(series.force_cmd.array("normal_force"))
+    elif len(st):
+        fmax = np.max(st.array("normal_force_cmd"))
+    else:
+        fmax = None
+    applied = np.max(series.driver.array("applied_force")) if len(series.driver) else None
+
+    track_rms = track_max = None
+    valid = tr.array("valid").astype(bool) if len(tr) else np.zeros(0, bool)
+    if len(gt) >= 2 and valid.any():
+        tt = tr.times(t0)[valid]
+        gtt = gt.times(t0)
+        inside = (tt >= gtt[0]) & (tt <= gtt[-1])
+        if inside.any():
+            err = tr.array("y")[valid][inside] - np.interp(tt[inside], gtt, gt.array("y"))
+            track_rms, track_max = np.sqrt(np.mean(err ** 2)), np.max(np.abs(err))
+
+    success = bool(error is not None and error <= tolerance_m and dropped is not True and not aborted)
+    ends = [s.t[-1] for s in series.streams().values() if len(s)]
+    return {
+        "success": success,
+        "y_source": source,
+        "y0": _f(y0), "y_goal": _f(y_goal), "y_final": _f(y_final), "error_m": _f(error),
+        "tolerance_m": float(tolerance_m),
+        "dropped": dropped,
+        "final_phase": final_phase,
+        "regrasp_time_s": _f(regrasp_time),
+        "max_normal_force_n": _f(fmax),
+        "max_applied_normal_force_n": _f(applied),
+        "tracking_error_rms_m": _f(track_rms), "tracking_error_max_m": _f(track_max),
+        "t0_s": float(t0),
+        "duration_s": float(max(ends) - t0) if ends else 0.0,
+        "phases": phases,
+        "counts": dict(series.counts),
+    }
+
+
+# --- plots ---------------------------------------------------------------------------------------
+_PHASE_COLOURS = ("#ffffff", "#fde0dd", "#fcc5c0", "#fa9fb5", "#deebf7", "#c6dbef", "#c7e9c0",
+                  "#fff7bc", "#d9d9d9", "#ff6666")
+
+
+def _mark_phases(ax, phases: list[dict], label: bool = False) -> None:
+    for p in phases:
+        if p["phase"] == PHASE_IDLE:
+            continue
+        ax.axvspan(p["start_s"], max(p["end_s"], p["start_s"]), alpha=0.35, lw=0,
+                   color=_PHASE_COLOURS[p["phase"] % len(_PHASE_COLOURS)])
+        if label:
+            ax.text(p["start_s"], 1.0, p["name"].lower(), transform=ax.get_xaxis_transform(),
+                    rotation=90, va="top", ha="left", fontsize=7)
+
+
+def _plot_y(ax, s: RunSeries, t0: float) -> None:
+    if len(s.ground_truth):
+        ax.plot(s.ground_truth.times(t0), s.ground_truth.array("y"), "k-", lw=1.2, label="ground truth")
+    if len(s.tracked):
+        v = s.tracked.array("valid").astype(bool)
+        ax.plot(s.tracked.times(t0)[v], s.tracked.array("y")[v], ".", ms=2, label="tracked (ObjectState)")
+    if len(s.status):
+        ax.plot(s.status.times(t0), s.status.array("y_goal"), "g--", lw=1, label="y goal")
+    ax.set_ylabel("y [m]")
+
+
+def _plot_energy(ax, s: RunSeries, t0: float) -> None:
+    if len(s.status):
+        ax.plot(s.status.times(t0), s.status.array("energy"), lw=1, label="energy (10)")
+        ax.plot(s.status.times(t0), s.status.array("goal_energy"), "r--", lw=1, label="goal energy")
+    ax.set_ylabel("energy [J]")
+
+
+def _plot_accel(ax, s: RunSeries, t0: float) -> None:
+    if len(s.accel_cmd):
+        ax.plot(s.accel_cmd.times(t0), s.accel_cmd.array("accel"), lw=1, label="command (AccelStamped)")
+    elif len(s.status):
+        ax.plot(s.status.times(t0), s.status.array("accel_cmd"), lw=1, label="command (status)")
+    ax.set_ylabel("gripper accel [m/s²]")
+
+
+def _plot_force(ax, s: RunSeries, t0: float) -> None:
+    if len(s.force_cmd):
+        ax.plot(s.force_cmd.times(t0), s.force_cmd.array("normal_force"), lw=1, label="f_N command")
+    elif len(s.status):
+        ax.plot(s.status.times(t0), s.status.array("normal_force_cmd"), lw=1, label="f_N command (status)")
+    if len(s.driver):
+        ax.plot(s.driver.times(t0), s.driver.array("applied_force"), lw=1, label="f_N applied (driver)")
+    ax.set_ylabel("normal force [N]")
+
+
+_PANELS = (("y.png", "y: tracked and ground truth", _plot_y),
+           ("energy.png", "energy and goal energy", _plot_energy),
+           ("gripper_accel.png", "gripper acceleration command", _plot_accel),
+           ("normal_force.png", "normal force", _plot_force))
+
+
+def write_plots(series: RunSeries, plots_dir: str | Path) -> list[Path]:
+    """One PNG per quantity and an overview of all, with the phases shaded and named."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    plots_dir = Path(plots_dir)
+    plots_dir.mkdir(parents=True, exist_ok=True)
+    t0, phases = series.t0(), phase_segments(series)
+    written = []
+
+    def finish(ax):
+        ax.grid(True, alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7, loc="best")
+        else:
+            ax.text(0.5, 0.5, "no data in this run", transform=ax.transAxes, ha="center")
+
+    for name, title, draw in _PANELS:
+        fig, ax = plt.subplots(figsize=(8, 3.5))
+        draw(ax, series, t0)
+        _mark_phases(ax, phases, label=True)
+        ax.set_title(title)
+        ax.set_xlabel("time [s]")
+        finish(ax)
+        fig.tight_layout()
+        fig.savefig(plots_dir / name, dpi=100)
+        plt.close(fig)
+        written.append(plots_dir / name)
+    fig, axes = plt.subplots(len(_PANELS), 1, figsize=(9, 10), sharex=True)
+    for ax, (_, title, draw) in zip(axes, _PANELS):
+        draw(ax, series, t0)
+        _mark_phases(ax, phases, label=ax is axes[0])
+        finish(ax)
+    axes[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    fig.savefig(plots_dir / "overview.png", dpi=100)
+    plt.close(fig)
+    written.append(plots_dir / "overview.png")
+    return written
+
+
+# --- entry points --------------------------------------------------------------------------------
+def summarize_bag(bag_path: str | Path, tolerance_m: float = DEFAULT_TOLERANCE_M) -> dict:
+    """The summary of a recorded run (no ROS graph needed)."""
+    summary = summarize(series_from_bag(bag_path), tolerance_m)
+    summary["bag"] = str(bag_path)
+    return summary
+
+
+def write_series_report(series: RunSeries, out_dir: str | Path,
+                        tolerance_m: float = DEFAULT_TOLERANCE_M) -> dict:
+    """DIR/summary.json and DIR/plots/ from in-memory series; returns the summary."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    summary = summarize(series, tolerance_m)
+    write_plots(series, out / "plots")
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def write_report(bag_path: str | Path, out_dir: str | Path,
+                 tolerance_m: float = DEFAULT_TOLERANCE_M) -> dict:
+    """DIR/summary.json and DIR/plots/ of a bag; returns the summary."""
+    series = series_from_bag(bag_path)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    summary = summarize(series, tolerance_m)
+    summary["bag"] = str(bag_path)
+    write_plots(series, out / "plots")
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
