@@ -1,0 +1,123 @@
+"""Camera tracker node: images in, the bar's grasp state (y, y_dot) out as ObjectState.
+
+Subscribes /camera/image_raw (+ /camera/camera_info) with sensor-data QoS and publishes
+/regrasp/object_state with header.stamp = the image's stamp, so consumers see the latency.
+The math is in the ROS-free modules markers, estimation and velocity; this file is plumbing.
+"""
+from __future__ import annotations
+
+import math
+import time
+from array import array
+from types import SimpleNamespace
+
+from rclpy.node import Node
+from sensor_msgs.msg import CameraInfo, Image
+
+from regrasp_common import qos, topics
+from regrasp_common.config import ConfigError
+from regrasp_common.node_main import run_node
+from regrasp_common.params import declare_section
+from regrasp_interfaces.msg import ObjectState
+
+from regrasp_perception.annotate import annotate
+from regrasp_perception.estimation import BarMarkerGeometry, BarTracker
+from regrasp_perception.image import rgb_from_buffer
+from regrasp_perception.markers import HsvRange, MarkerDetector
+from regrasp_perception.velocity import VelocityEstimator
+
+# Malformed-image and camera-info warnings at most this often (a 200 Hz stream would flood).
+LOG_THROTTLE_S = 2.0
+
+
+def build_tracker(bar, tracker) -> BarTracker:
+    """The ROS-free tracker from the `bar` and `tracker` config sections."""
+    tracker.check(SimpleNamespace(bar=bar))
+    try:
+        detector = MarkerDetector(
+            top=HsvRange(tuple(tracker.top_marker_hsv_lo), tuple(tracker.top_marker_hsv_hi)),
+            bottom=HsvRange(tuple(tracker.bottom_marker_hsv_lo), tuple(tracker.bottom_marker_hsv_hi)),
+            jaw=HsvRange(tuple(tracker.jaw_marker_hsv_lo), tuple(tracker.jaw_marker_hsv_hi)),
+            search_region=tuple(tracker.search_region), min_area=tracker.min_marker_area)
+        geometry = BarMarkerGeometry(bar_length=bar.length, marker_inset=tracker.marker_inset,
+                                     marker_length=tracker.marker_length,
+                                     jaw_marker_offset=tracker.jaw_marker_offset,
+                                     jaw_occlusion_length=tracker.jaw_occlusion_length)
+        velocity = VelocityEstimator(window=tracker.mean_filter_window, max_jump=tracker.max_jump,
+                                     min_samples=tracker.min_valid_frames, max_speed=tracker.max_speed)
+    except ValueError as exc:
+        raise ConfigError(f"tracker: {exc}") from exc
+    return BarTracker(detector, geometry, velocity, scale_memory=tracker.scale_memory)
+
+
+class TrackerNode(Node):
+    def __init__(self, **kwargs) -> None:
+        super().__init__("tracker", **kwargs)
+        bar = declare_section(self, "bar")
+        self.config = declare_section(self, "tracker")
+        self.tracker = build_tracker(bar, self.config)
+        self.state_pub = self.create_publisher(ObjectState, topics.OBJECT_STATE, qos.CONTROL)
+        self.debug_pub = (self.create_publisher(Image, topics.TRACKER_DEBUG_IMAGE, qos.SENSOR_PUBLISHER)
+                          if self.config.publish_debug_image else None)
+        self.create_subscription(Image, topics.CAMERA_IMAGE, self.on_image, qos.SENSOR_DATA)
+        self.create_subscription(CameraInfo, topics.CAMERA_INFO, self.on_camera_info, qos.SENSOR_DATA)
+        self.camera_info: CameraInfo | None = None
+        # Time spent inside on_image for the latest frame (conversion, estimation, publish), s.
+        self.last_processing_s = math.nan
+        self.frames = 0
+        self.get_logger().info(
+            f"tracking bar L = {bar.length} m on {topics.CAMERA_IMAGE}, publishing {topics.OBJECT_STATE} "
+            f"(mean filter {self.config.mean_filter_window}, valid after {self.config.min_valid_frames} frames)")
+
+    def on_camera_info(self, msg: CameraInfo) -> None:
+        # The scale comes from the bar length, so no intrinsics are needed; the info only
+        # serves to notice a camera that sends images of another size than it announces.
+        self.camera_info = msg
+
+    def on_image(self, msg: Image) -> None:
+        start = time.perf_counter()
+        t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        rgb = None
+        try:
+            rgb = rgb_from_buffer(msg.encoding, msg.height, msg.width, msg.step, msg.data)
+        except ValueError as exc:
+            self.get_logger().error(f"refusing image stamped {t:.6f} s: {exc}",
+                                    throttle_duration_sec=LOG_THROTTLE_S)
+            out = self.tracker.lost(t, f"malformed image: {exc}")
+        else:
+            info = self.camera_info
+            if info is not None and (info.width, info.height) != (msg.width, msg.height) and info.width:
+                self.get_logger().warn(f"image is {msg.width}x{msg.height} but camera_info says "
+                                       f"{info.width}x{info.height}", throttle_duration_sec=LOG_THROTTLE_S)
+            out = self.tracker.process(t, rgb)
+        e = out.estimate
+        state = ObjectState()
+        state.header = msg.header
+        state.y = float(e.y)
+        state.y_dot = float(e.y_dot)
+        state.valid = bool(e.valid)
+        state.reason = e.reason
+        self.state_pub.publish(state)
+        self.frames += 1
+        self.last_processing_s = time.perf_counter() - start
+        if self.debug_pub is not None and rgb is not None:
+            self.debug_pub.publish(self._debug_image(msg, rgb, out))
+
+    @staticmethod
+    def _debug_image(msg: Image, rgb, out) -> Image:
+        img = annotate(rgb, out.measurement, out.estimate.y_dot)
+        dbg = Image()
+        dbg.header = msg.header
+        dbg.height, dbg.width = img.shape[:2]
+        dbg.encoding = "rgb8"
+        dbg.step = dbg.width * 3
+        dbg.data = array("B", img.tobytes())  # from the buffer: element-wise filling is slow
+        return dbg
+
+
+def main(args=None) -> int:
+    return run_node(lambda: TrackerNode(), args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
