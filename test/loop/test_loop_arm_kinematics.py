@@ -203,3 +203,21 @@ def test_bad_inputs_are_refused():
     law.activate(PLANAR_START)
     with pytest.raises(ValueError, match="finite"):
         law.step(PLANAR_START, float("nan"), DT)
+
+
+@pytest.mark.parametrize("arm", ["planar3", "iiwa"])
+def test_the_project_urdfs_follow_a_toss_profile(arm):
+    from regrasp_description import ARM_JOINTS, START_POSE, urdf_path
+    kin = ArmKinematics.from_file(urdf_path(arm), ARM_JOINTS[arm])
+    limits = JointLimits(kin.velocity_limits, np.full(kin.n, 400.0))
+    law = VerticalAccelerationLaw(kin, limits)
+    q0 = np.array(START_POSE[arm])
+    start = law.activate(q0)
+    profile = np.r_[np.full(150, 10.0), np.full(150, -10.0)]    # 1.5 m/s peak, 22.5 cm up
+    q, z, x, y, pitch, rots, cmds = integrate(kin, law, q0, profile)
+    z_ref = start.height + np.cumsum(np.cumsum(profile) * DT) * DT
+    assert np.max(np.abs(z - z_ref)) < 1e-3
+    assert z[-1] - start.height > 0.2
+    assert np.max(np.abs(x - start.position[0])) < 1e-3 and np.max(np.abs(y - start.position[1])) < 1e-3
+    assert np.max(np.abs(pitch - start.pitch)) < 2e-3
+    assert max(np.linalg.norm(R - start.rotation) for R in rots) < 5e-3
