@@ -34,7 +34,12 @@ def main(argv: list[str]) -> int:
         print(f"regrasp run: {exc}", file=sys.stderr)
         return 2
     sys.argv = [f"{argv[0]}/{argv[1]}", *argv[2:]]
-    return int(entry(args=sys.argv) or 0)
+    from regrasp_common.config import ConfigError
+    try:
+        return int(entry(args=sys.argv) or 0)
+    except ConfigError as exc:  # a bad parameter: refused before the node runs
+        print(f"regrasp run {argv[0]} {argv[1]}: bad input: {exc}", file=sys.stderr)
+        return 2
 
 
 def run(args) -> int:  # pragma: no cover - main() dispatches run before argparse

@@ -1,0 +1,93 @@
+"""`regrasp bringup`: start the whole graph, in one process (one executor) or one process per node.
+
+    regrasp bringup --config config/sim_paper.yaml                 # one process per node
+    regrasp bringup --config config/sim_paper.yaml --in-process --executor events
+    regrasp bringup --nodes arm_controller gripper_driver -p arm_controller.command_timeout=0.1
+
+Runs until Ctrl-C (or SIGTERM, or --duration seconds), then stops every node; in the multi-process
+mode a node that exits stops the others too, and the exit status is 1 if any node failed.
+"""
+from __future__ import annotations
+
+import signal
+import sys
+import time
+
+import yaml
+
+from regrasp_common.config import ConfigError
+
+DEFAULT_CONFIG = "config/sim_paper.yaml"
+
+
+def add_arguments(parser) -> None:
+    from regrasp_bringup.graph import EXECUTORS, NODE_NAMES
+    parser.add_argument("--config", default=DEFAULT_CONFIG, help="params file every node reads (default: %(default)s)")
+    parser.add_argument("--arm", default=None, help="planar3 or iiwa (default: the config's sim.arm)")
+    parser.add_argument("--in-process", action="store_true", help="all nodes in this process, one executor")
+    parser.add_argument("--executor", choices=EXECUTORS, default="single", help="in-process executor")
+    parser.add_argument("--nodes", nargs="+", metavar="NODE", default=None,
+                        help=f"a subset of: {' '.join(NODE_NAMES)}")
+    parser.add_argument("-p", "--param", action="append", default=[], metavar="NODE.NAME=VALUE",
+                        help="a parameter on top of the config ('*.NAME' for every node); repeatable")
+    parser.add_argument("--duration", type=float, default=0.0, help="stop after this many seconds (0: on Ctrl-C)")
+    parser.add_argument("--grace", type=float, default=5.0, help="seconds a node gets to stop before it is killed")
+    parser.add_argument("--log-dir", default=None, help="multi-process: one log file per node here")
+
+
+def parse_overrides(items: list[str]) -> dict[str, dict]:
+    out: dict[str, dict] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        node, dot, name = key.partition(".")
+        if not sep or not dot or not node or not name:
+            raise ConfigError(f"--param {item!r} must look like NODE.NAME=VALUE")
+        try:
+            out.setdefault(node, {})[name] = yaml.safe_load(value)
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"--param {item!r}: the value is not valid YAML: {exc}") from exc
+    return out
+
+
+def run(args) -> int:
+    if args.duration < 0:
+        raise ConfigError(f"--duration = {args.duration} must be >= 0")
+    overrides = parse_overrides(args.param)
+    if args.in_process:
+        return _run_in_process(args, overrides)
+    from regrasp_bringup.launcher import Launcher
+    launcher = Launcher(args.config, arm=args.arm, nodes=args.nodes, overrides=overrides,
+                        grace=args.grace, log_dir=args.log_dir)
+    launcher.start()
+    print(f"regrasp bringup: started {', '.join(f'{p.name} (pid {p.pid})' for p in launcher.processes)}",
+          file=sys.stderr)
+    codes = launcher.wait(timeout=args.duration or None)
+    interrupted = {0, -signal.SIGINT, -signal.SIGTERM, 130, 143}
+    failed = {n: c for n, c in codes.items() if c not in interrupted}
+    if failed:
+        print(f"regrasp bringup: nodes failed: {failed}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _run_in_process(args, overrides) -> int:
+    from regrasp_bringup.graph import build_graph
+    graph = build_graph(args.config, arm=args.arm, overrides=overrides, executor=args.executor,
+                        nodes=args.nodes)
+    if graph.skipped:
+        print(f"regrasp bringup: not built yet, skipped: {', '.join(graph.skipped)}", file=sys.stderr)
+    stop = {"signal": None}
+
+    def handler(signum, _frame):
+        stop["signal"] = signum
+
+    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        end = time.monotonic() + args.duration if args.duration else None
+        graph.spin_until(lambda: stop["signal"] is not None or (end is not None and time.monotonic() >= end),
+                         timeout=float("inf"))
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+        graph.shutdown()
+    return 0

@@ -1,0 +1,225 @@
+"""In-process bringup: the whole node graph in one process and one executor (tests, determinism).
+
+    graph = build_graph("config/sim_paper.yaml", arm="planar3")
+    try:
+        graph.spin_until(lambda: graph.nodes["supervisor"].done, timeout=30.0)
+    finally:
+        graph.shutdown()
+
+Every node reads the same config file exactly as a separate process would (`--ros-args
+--params-file <config> -p use_sim_time:=true`, given to the node as its `cli_args`), plus
+per-node overrides. The arm chosen here wins over the file's `sim.arm` for both the simulator and the
+arm controller, so they load the same URDF. Nodes whose module does not exist yet are skipped with a
+warning (`Graph.skipped`), so what exists can be tested. A node class must accept Node's keyword
+arguments (context, cli_args, parameter_overrides) and may have `close()`, called at shutdown.
+
+Executors: "single" (rclpy SingleThreadedExecutor, about 400 lockstep cycles/s here) or "events"
+(rclpy.experimental.EventsExecutor, several times faster; its timers fire only under spin calls with
+a timeout, which is all this module uses). See /work/shared/notes/rclpy-rates.md.
+"""
+from __future__ import annotations
+
+import importlib
+import logging
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+from regrasp_common.config import ConfigError, read_yaml
+from regrasp_common.ros_env import ensure_ros_environment
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class NodeSpec:
+    """One node of the graph: its name, where its class is, and how `regrasp run` finds it."""
+    name: str
+    module: str
+    cls: str
+    package: str
+    executable: str
+
+
+# In start order: the simulator first (it owns /clock), the supervisor last.
+NODES: tuple[NodeSpec, ...] = (
+    NodeSpec("sim", "regrasp_sim.sim_node", "SimNode", "regrasp_sim", "sim_node"),
+    NodeSpec("tracker", "regrasp_perception.tracker_node", "TrackerNode", "regrasp_perception", "tracker_node"),
+    NodeSpec("arm_controller", "regrasp_control.arm_controller_node", "ArmControllerNode",
+             "regrasp_control", "arm_controller_node"),
+    NodeSpec("gripper_driver", "regrasp_control.gripper_driver_node", "GripperDriverNode",
+             "regrasp_control", "gripper_driver_node"),
+    NodeSpec("supervisor", "regrasp_control.supervisor_node", "SupervisorNode", "regrasp_control",
+             "supervisor_node"),
+)
+NODE_NAMES = tuple(s.name for s in NODES)
+EXECUTORS = ("single", "events")
+ALL_NODES = "*"   # key of `overrides` that applies to every node
+
+
+def spec_of(name: str) -> NodeSpec:
+    for s in NODES:
+        if s.name == name:
+            return s
+    raise ConfigError(f"unknown node '{name}'; the graph's nodes: {', '.join(NODE_NAMES)}")
+
+
+def check_config(config_path: str | Path) -> Path:
+    """The config file must exist and be a params file (its sections are checked by the nodes)."""
+    p = Path(config_path)
+    read_yaml(p)   # raises ConfigError naming the file
+    return p.resolve()
+
+
+def arm_of(config_path: str | Path, arm: str | None) -> str:
+    """The arm to bring up: the argument, else the config's sim.arm, else planar3."""
+    if arm is None:
+        arm = (read_yaml(config_path).get("sim") or {}).get("arm", "planar3")
+    from regrasp_description import ARMS
+    if arm not in ARMS:
+        raise ConfigError(f"arm = {arm!r} is not one of {', '.join(ARMS)}")
+    return arm
+
+
+def node_parameters(name: str, arm: str, overrides: Mapping[str, Mapping[str, Any]] | None) -> dict[str, Any]:
+    """The parameters set on top of the config file for one node (sim time, arm, overrides)."""
+    params: dict[str, Any] = {"use_sim_time": True}
+    if name == "sim":
+        params["sim.arm"] = arm
+    if name == "arm_controller":
+        params["arm"] = arm
+    for key in (ALL_NODES, name):
+        params.update(dict((overrides or {}).get(key, {})))
+    return params
+
+
+def check_overrides(overrides) -> None:
+    for key in overrides or {}:
+        if key != ALL_NODES:
+            spec_of(key)
+
+
+def load_class(spec: NodeSpec):
+    """The node class, or None when its module is not written yet."""
+    try:
+        mod = importlib.import_module(spec.module)
+    except ModuleNotFoundError as exc:
+        if exc.name and spec.module.startswith(exc.name):
+            return None
+        raise
+    return getattr(mod, spec.cls)
+
+
+@dataclass
+class Graph:
+    """The node set in one executor."""
+    nodes: dict[str, Any]
+    executor: Any
+    context: Any
+    skipped: list[str] = field(default_factory=list)
+    owns_context: bool = False
+    _closed: bool = False
+
+    def spin_once(self, timeout: float = 0.01) -> None:
+        self.executor.spin_once(timeout_sec=timeout)
+
+    def spin_until(self, predicate: Callable[[], bool], timeout: float) -> bool:
+        """Spin until predicate() is true (True) or `timeout` wall seconds passed (False)."""
+        end = time.monotonic() + timeout
+        while not predicate():
+            if time.monotonic() >= end or not self.context.ok():
+                return bool(predicate())
+            self.executor.spin_once(timeout_sec=0.01)
+        return True
+
+    def spin_for(self, seconds: float) -> None:
+        self.spin_until(lambda: False, seconds)
+
+    def shutdown(self) -> None:
+        """Close and destroy every node, then the executor (and the context if the graph made it)."""
+        if self._closed:
+            return
+        self._closed = True
+        for name in reversed(list(self.nodes)):
+            node = self.nodes[name]
+            try:
+                close = getattr(node, "close", None)
+                if callable(close):
+                    close()
+            finally:
+                self.executor.remove_node(node)
+                node.destroy_node()
+        self.executor.shutdown(timeout_sec=1.0)
+        if self.owns_context:
+            import rclpy
+            rclpy.try_shutdown(context=self.context)
+
+    def __enter__(self) -> "Graph":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.shutdown()
+
+
+def make_executor(kind: str, context):
+    if kind == "single":
+        from rclpy.executors import SingleThreadedExecutor
+        return SingleThreadedExecutor(context=context)
+    if kind == "events":
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor(context=context)
+    raise ConfigError(f"executor = {kind!r} is not one of {', '.join(EXECUTORS)}")
+
+
+def build_graph(config_path: str | Path, arm: str | None = "planar3",
+                overrides: Mapping[str, Mapping[str, Any]] | None = None, executor: str = "single",
+                context=None, nodes: tuple[str, ...] | list[str] | None = None) -> Graph:
+    """Create the graph's nodes (all, or those named in `nodes`) in one executor.
+
+    overrides: {node name or "*": {parameter: value}}, applied after the config file.
+    context: an initialised rclpy Context to use; None makes (and later shuts down) one.
+    Raises ConfigError, before any node exists, for a bad file, arm, executor or node name.
+    """
+    cfg = check_config(config_path)
+    arm = arm_of(cfg, arm)
+    check_overrides(overrides)
+    wanted = [spec_of(n) for n in (nodes if nodes is not None else NODE_NAMES)]
+    if executor not in EXECUTORS:
+        raise ConfigError(f"executor = {executor!r} is not one of {', '.join(EXECUTORS)}")
+    ensure_ros_environment()
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    owns = context is None
+    if owns:
+        context = rclpy.Context()
+        rclpy.init(context=context)
+    built: dict[str, Any] = {}
+    skipped: list[str] = []
+    ex = None
+    try:
+        ex = make_executor(executor, context)
+        for spec in wanted:
+            cls = load_class(spec)
+            if cls is None:
+                log.warning("bringup: node '%s' (%s) does not exist yet: skipped", spec.name, spec.module)
+                skipped.append(spec.name)
+                continue
+            params = [Parameter(k, value=v) for k, v in node_parameters(spec.name, arm, overrides).items()]
+            node = cls(context=context, cli_args=["--ros-args", "--params-file", str(cfg)],
+                       parameter_overrides=params)
+            built[spec.name] = node
+            ex.add_node(node)
+    except BaseException:
+        for node in reversed(list(built.values())):
+            close = getattr(node, "close", None)
+            if callable(close):
+                close()
+            node.destroy_node()
+        if ex is not None:
+            ex.shutdown(timeout_sec=1.0)
+        if owns:
+            rclpy.try_shutdown(context=context)
+        raise
+    return Graph(built, ex, context, skipped, owns_context=owns)

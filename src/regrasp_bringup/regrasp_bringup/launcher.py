@@ -1,0 +1,208 @@
+"""Multi-process bringup: one process per node over DDS on this host, as `ros2 launch` would.
+
+    with Launcher("config/sim_paper.yaml", arm="planar3") as launcher:
+        launcher.start()
+        launcher.wait()          # until Ctrl-C / SIGTERM, or a node exits
+
+Each node runs as `python -m regrasp_bringup.cli run <package> <executable> --ros-args --params-file
+<config> -p use_sim_time:=true -p ...` (the same resolution as `regrasp run`), with the environment of
+regrasp_common.ros_env.child_environment() (DDS on loopback). No orphan is ever left:
+- every child is the leader of its own process group (a terminal's Ctrl-C reaches only the launcher,
+  which forwards it), and is killed with its group;
+- stop() sends SIGINT to each group (rclpy shuts down cleanly on it), waits `grace` seconds, then
+  SIGTERM, then SIGKILL, and reaps every child;
+- stop() also runs at interpreter exit (atexit) and on SIGTERM/SIGINT while wait() runs;
+- on Linux each child asks the kernel for SIGTERM when the launcher dies (PR_SET_PDEATHSIG), so even
+  a SIGKILLed launcher leaves nothing behind.
+Every child carries REGRASP_LAUNCH_ID in its environment; `processes_of(launch_id)` finds any
+process that has it by scanning /proc (used by the tests to prove none survived).
+"""
+from __future__ import annotations
+
+import atexit
+import ctypes
+import os
+import signal
+import subprocess
+import sys
+import time
+import uuid
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+from regrasp_bringup.graph import NODE_NAMES, arm_of, check_config, check_overrides, node_parameters, spec_of
+from regrasp_common.ros_env import child_environment
+
+LAUNCH_ID_VAR = "REGRASP_LAUNCH_ID"
+DEFAULT_GRACE = 5.0       # s between SIGINT and SIGTERM, and again before SIGKILL
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:  # runs in the child between fork and exec
+    os.setpgid(0, 0)
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    except OSError:
+        pass
+
+
+def ros_value(value: Any) -> str:
+    """A parameter value as `-p name:=value` text (YAML, as ros2 parses it)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(ros_value(v) for v in value) + "]"
+    if isinstance(value, str):
+        return value if value and all(c.isalnum() or c in "._/-" for c in value) else repr(value)
+    return repr(value)
+
+
+def node_command(name: str, config: Path, params: Mapping[str, Any], python: str = sys.executable) -> list[str]:
+    spec = spec_of(name)
+    cmd = [python, "-m", "regrasp_bringup.cli", "run", spec.package, spec.executable,
+           "--ros-args", "--params-file", str(config)]
+    for key, value in params.items():
+        cmd += ["-p", f"{key}:={ros_value(value)}"]
+    return cmd
+
+
+def processes_of(launch_id: str) -> list[int]:
+    """Pids of live processes whose environment carries this launch id (Linux /proc scan)."""
+    marker = f"{LAUNCH_ID_VAR}={launch_id}".encode()
+    found = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/environ", "rb") as f:
+                env = f.read()
+            with open(f"/proc/{entry}/stat", "rb") as f:
+                state = f.read().rsplit(b")", 1)[1].split()[0]
+        except OSError:
+            continue
+        if marker in env.split(b"\0") and state != b"Z":
+            found.append(int(entry))
+    return found
+
+
+@dataclass
+class NodeProcess:
+    name: str
+    argv: list[str]
+    popen: subprocess.Popen
+
+    @property
+    def pid(self) -> int:
+        return self.popen.pid
+
+    @property
+    def returncode(self) -> int | None:
+        return self.popen.poll()
+
+
+class Launcher:
+    def __init__(self, config_path: str | Path, arm: str | None = None, nodes: Sequence[str] | None = None,
+                 overrides: Mapping[str, Mapping[str, Any]] | None = None, grace: float = DEFAULT_GRACE,
+                 log_dir: str | Path | None = None, python: str = sys.executable,
+                 domain_id: int | None = None):
+        self.config = check_config(config_path)
+        self.arm = arm_of(self.config, arm)
+        check_overrides(overrides)
+        self.names = [spec_of(n).name for n in (nodes if nodes is not None else NODE_NAMES)]
+        self.overrides = overrides or {}
+        self.grace = float(grace)
+        self.log_dir = Path(log_dir) if log_dir else None
+        self.python = python
+        self.domain_id = domain_id
+        self.launch_id = uuid.uuid4().hex
+        self.processes: list[NodeProcess] = []
+        self._logs: list[Any] = []
+        self._stopping = False
+        atexit.register(self.stop)
+
+    def commands(self) -> dict[str, list[str]]:
+        return {n: node_command(n, self.config, node_parameters(n, self.arm, self.overrides), self.python)
+                for n in self.names}
+
+    def start(self) -> list[NodeProcess]:
+        env = child_environment(self.domain_id)
+        env[LAUNCH_ID_VAR] = self.launch_id
+        env.setdefault("PYTHONUNBUFFERED", "1")
+        if self.log_dir:
+            self.log_dir.mkdir(parents=True, exist_ok=True)
+        for name, argv in self.commands().items():
+            out = None
+            if self.log_dir:
+                out = open(self.log_dir / f"{name}.log", "wb")
+                self._logs.append(out)
+            popen = subprocess.Popen(argv, env=env, stdin=subprocess.DEVNULL, stdout=out,
+                                     stderr=subprocess.STDOUT if out else None,
+                                     preexec_fn=_die_with_parent, close_fds=True)
+            self.processes.append(NodeProcess(name, argv, popen))
+        return self.processes
+
+    def exited(self) -> dict[str, int]:
+        """Nodes that have exited, with their exit codes."""
+        return {p.name: p.returncode for p in self.processes if p.returncode is not None}
+
+    def wait(self, timeout: float | None = None, stop_on_exit: bool = True) -> dict[str, int]:
+        """Until SIGINT/SIGTERM, a node exits (then all are stopped), or `timeout`; returns exit codes."""
+        stop = {"signal": None}
+
+        def handler(signum, _frame):
+            stop["signal"] = signum
+
+        old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            end = None if timeout is None else time.monotonic() + timeout
+            while stop["signal"] is None and (end is None or time.monotonic() < end):
+                if stop_on_exit and self.exited():
+                    break
+                time.sleep(0.05)
+        finally:
+            for s, h in old.items():
+                signal.signal(s, h)
+        return self.stop()
+
+    def _signal_all(self, sig) -> None:
+        for p in self.processes:
+            if p.returncode is None:
+                try:
+                    os.killpg(p.pid, sig)
+                except ProcessLookupError:
+                    pass
+
+    def _wait_all(self, seconds: float) -> bool:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            if all(p.returncode is not None for p in self.processes):
+                return True
+            time.sleep(0.02)
+        return all(p.returncode is not None for p in self.processes)
+
+    def stop(self) -> dict[str, int]:
+        """SIGINT, then SIGTERM, then SIGKILL to every node's process group; reaps all. Idempotent."""
+        if not self._stopping:
+            self._stopping = True
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._signal_all(sig)
+                if self._wait_all(self.grace):
+                    break
+            self._signal_all(signal.SIGKILL)
+            for p in self.processes:
+                p.popen.wait()
+                try:   # anything the node started in its group goes with it
+                    os.killpg(p.pid, signal.SIGKILL)
+                except (ProcessLookupError, PermissionError):
+                    pass
+            for f in self._logs:
+                f.close()
+            atexit.unregister(self.stop)
+        return {p.name: p.returncode for p in self.processes}
+
+    def __enter__(self) -> "Launcher":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
