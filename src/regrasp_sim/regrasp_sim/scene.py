@@ -1,0 +1,497 @@
+"""The plant, ROS-free: a PyBullet world with an arm, torque-driven jaws, the bar and an eye-in-hand camera.
+
+    scene = Scene(bar, friction, sim, camera)      # regrasp_common.sections dataclasses
+    scene.reset(y=0.05)                            # bar in the closed jaws, arm at its start pose
+    scene.set_arm_command([0.0, 0.0, 0.0])         # rad/s (velocity interface) or N m (effort)
+    scene.set_jaw_torques([0.2, 0.2])              # N m per jaw servo, positive closes
+    scene.step_period()                            # one control period of fixed physics steps
+    scene.joint_state(); scene.ground_truth(); scene.render()
+
+Physics choices (measured, see /work/shared/notes/pybullet-findings.md and docs/sim.md):
+- friction between the jaws and the bar is Bullet's contact friction alone. Bullet multiplies the two
+  bodies' coefficients: the bar is 1.0 and the pads carry the coefficient; it has one coefficient for
+  sticking and sliding, so the pads switch to nu while the bar slips faster than
+  sim.slip_speed_threshold and to mu below it. Pyramid friction (enableConeFriction=0) so all of it
+  acts along the bar; restitution 0, no damping on any body.
+- f_N is the paper's normal force; each jaw presses with f_N / 2 = torque / lever arm.
+- the bar's guide is a prismatic constraint from the gripper's contact frame to the bar: it follows the
+  gripper's horizontal place and keeps the bar on the gripper's z axis, free along it.
+- every reset rebuilds the world, so that a run is repeatable for given commands.
+"""
+from __future__ import annotations
+
+import math
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pybullet as pb
+
+from regrasp_common.config import Bar, Camera, Friction, Sim  # the sections, via the loader (no import cycle)
+from regrasp_description import (ARM_JOINTS, JAW_JOINTS, START_POSE, TIP_FRAME, JawGeometry,
+                                 urdf_path)
+from regrasp_description.urdf_gen import DEFAULT_JAW
+
+# Tracker convention for marker colours (docs/architecture.md): never change one without the tracker.
+TOP_MARKER_RGB = (255, 0, 0)
+BOTTOM_MARKER_RGB = (0, 0, 255)
+CONTACT_MARKER_RGB = (0, 255, 0)
+BAR_RGB = (204, 204, 204)
+BACKGROUND_RGB = (20, 20, 24)
+
+BAR_FRICTION = 1.0          # Bullet multiplies coefficients: the pads carry mu or nu
+CAMERA_NEAR_CLEARANCE = 0.1  # m in front of the bar's axis: near clipping plane
+CAMERA_FAR_CLEARANCE = 0.02  # m behind the pads' contact faces: the arm behind the jaws is clipped
+
+
+class CommandError(ValueError):
+    """A command that cannot be applied (wrong length, not finite); the last good one stands."""
+
+
+@dataclass(frozen=True)
+class CameraModel:
+    """Pinhole camera fixed to the gripper frame, looking along -x of `gripper_contact` at the jaws.
+
+    Optical frame: z forward (= -x of the gripper), x right (= +y of the gripper: the left jaw appears
+    on the right), y down (= -z). Pixel coordinates follow ROS CameraInfo / OpenCV: (0, 0) is the
+    centre of the top-left pixel. The contact point projects to (cx, cy) at every pose.
+    """
+    width: int
+    height: int
+    fov_deg: float
+    distance: float     # m from the camera to the contact point along the gripper's x axis
+    near: float
+    far: float
+
+    @property
+    def fy(self) -> float:
+        return (self.height / 2.0) / math.tan(math.radians(self.fov_deg) / 2.0)
+
+    @property
+    def fx(self) -> float:
+        return self.fy   # square pixels: the projection's aspect is width / height
+
+    # TinyRenderer samples pixel i at window coordinate i (not i + 0.5) and flips rows, so the
+    # principal point of the images it renders is (W/2, H/2 - 1) in the pixel-centre convention
+    # (measured: test_sim_camera checks it at several sizes).
+    @property
+    def cx(self) -> float:
+        return self.width / 2.0
+
+    @property
+    def cy(self) -> float:
+        return self.height / 2.0 - 1.0
+
+    @property
+    def K(self) -> list[float]:
+        return [self.fx, 0.0, self.cx, 0.0, self.fy, self.cy, 0.0, 0.0, 1.0]
+
+    @property
+    def P(self) -> list[float]:
+        return [self.fx, 0.0, self.cx, 0.0, 0.0, self.fy, self.cy, 0.0, 0.0, 0.0, 1.0, 0.0]
+
+    def project(self, p_gripper) -> np.ndarray:
+        """Pixel (u, v) of a point given in the gripper_contact frame."""
+        x, y, z = np.asarray(p_gripper, dtype=float)
+        depth = self.distance - x
+        return np.array([self.cx + self.fx * y / depth, self.cy - self.fy * z / depth])
+
+    def projection_matrix(self) -> list[float]:
+        return pb.computeProjectionMatrixFOV(self.fov_deg, self.width / self.height, self.near, self.far)
+
+
+def camera_model(bar: Bar, camera: Camera, jaw: JawGeometry = DEFAULT_JAW) -> CameraModel:
+    """Frame the whole bar for every y in [0, L]: it reaches L above and below the contact point."""
+    half_view = bar.length * (1.0 + camera.framing_margin) + bar.radius
+    distance = half_view / math.tan(math.radians(camera.fov) / 2.0)
+    near = max(distance - CAMERA_NEAR_CLEARANCE, 0.01)
+    far = distance + jaw.pad_depth / 2.0 + CAMERA_FAR_CLEARANCE
+    return CameraModel(camera.width, camera.height, camera.fov, distance, near, far)
+
+
+@dataclass
+class MarkerPixels:
+    """True pixel places (u, v) of the markers: bar top end (red), bottom end (blue), jaw contact (green).
+
+    The end markers are spheres of the bar's radius centred on the bar's end points, so the centroid
+    of a marker's pixels is the end point's projection; the contact marker is the pads' front faces,
+    symmetric about the contact point, so its centroid is the contact point's projection.
+    """
+    top: np.ndarray
+    bottom: np.ndarray
+    contact: np.ndarray
+
+
+@dataclass
+class CameraFrame:
+    image: np.ndarray            # (height, width, 3) uint8 rgb8
+    stamp: float                 # sim time of capture, s
+    markers: MarkerPixels
+    y: float                     # true y at capture
+
+
+@dataclass
+class GroundTruth:
+    stamp: float
+    y: float
+    y_dot: float
+    gripper_height: float
+    gripper_velocity: float
+    bar_position: np.ndarray     # world, bar centre
+    bar_orientation: np.ndarray  # quaternion x, y, z, w
+    in_jaws: bool
+
+
+@dataclass
+class JointSample:
+    names: list[str]
+    position: list[float]
+    velocity: list[float]
+    effort: list[float]          # arm: N m; jaws: the servo torque in N m (what their command is)
+
+
+def jaw_geometry(sim: Sim) -> JawGeometry:
+    return JawGeometry(open_half_width=sim.jaw_open_half_width, pad_height=sim.jaw_pad_height,
+                       pad_depth=sim.jaw_pad_depth)
+
+
+def bar_urdf(bar: Bar, section: str) -> str:
+    """The bar: collision of the true length; grey body and red/blue end spheres as visuals."""
+    L, m, r = bar.length, bar.mass, bar.radius
+    if section == "cylinder":
+        geo = lambda length: f'<cylinder radius="{r!r}" length="{length!r}"/>'  # noqa: E731
+        ixx = m * (3 * r * r + L * L) / 12.0
+        izz = m * r * r / 2.0
+    else:
+        geo = lambda length: f'<box size="{2 * r!r} {2 * r!r} {length!r}"/>'  # noqa: E731
+        ixx = m * (4 * r * r + L * L) / 12.0
+        izz = m * (8 * r * r) / 12.0
+    # The grey body stops one marker radius short of each end, so that the end spheres are never
+    # partly hidden by it and their pixel centroid is the end point.
+    body = max(L - 2 * r, 1e-4)
+
+    def rgba(c):
+        return " ".join(f"{v / 255:.6g}" for v in c) + " 1"
+    return (f'<?xml version="1.0"?><robot name="bar"><link name="bar">'
+            f'<inertial><mass value="{m!r}"/><inertia ixx="{ixx!r}" ixy="0" ixz="0" iyy="{ixx!r}" '
+            f'iyz="0" izz="{izz!r}"/></inertial>'
+            f'<visual><geometry>{geo(body)}</geometry><material name="body"><color rgba="{rgba(BAR_RGB)}"/></material></visual>'
+            f'<visual><origin xyz="0 0 {L / 2!r}"/><geometry><sphere radius="{r!r}"/></geometry>'
+            f'<material name="top"><color rgba="{rgba(TOP_MARKER_RGB)}"/></material></visual>'
+            f'<visual><origin xyz="0 0 {-L / 2!r}"/><geometry><sphere radius="{r!r}"/></geometry>'
+            f'<material name="bottom"><color rgba="{rgba(BOTTOM_MARKER_RGB)}"/></material></visual>'
+            f'<collision><geometry>{geo(L)}</geometry></collision></link></robot>')
+
+
+def _check_values(name: str, values, n: int) -> np.ndarray:
+    try:
+        arr = np.asarray(list(values), dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise CommandError(f"{name}: values {values!r} are not numbers") from exc
+    if arr.shape != (n,):
+        raise CommandError(f"{name}: expected {n} values, got {arr.size}")
+    if not np.all(np.isfinite(arr)):
+        raise CommandError(f"{name}: non-finite value in {arr.tolist()}")
+    return arr
+
+
+@dataclass
+class _Handles:
+    arm: int = -1
+    bar: int = -1
+    guide: int = -1
+    arm_idx: list[int] = field(default_factory=list)
+    jaw_idx: list[int] = field(default_factory=list)
+    contact_idx: int = -1
+    effort_limit: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+
+class Scene:
+    """One PyBullet client (DIRECT) holding the arm, the jaws, the bar and the camera."""
+
+    def __init__(self, bar: Bar, friction: Friction, sim: Sim, camera: Camera):
+        sim.check(None)
+        if bar.radius >= sim.jaw_open_half_width:
+            raise ValueError(f"bar.radius = {bar.radius} m does not fit in the open jaws "
+                             f"(sim.jaw_open_half_width = {sim.jaw_open_half_width} m)")
+        if friction.mu < friction.nu:
+            raise ValueError(f"friction.mu = {friction.mu} is below friction.nu = {friction.nu}")
+        self.bar_cfg, self.friction, self.sim, self.camera_cfg = bar, friction, sim, camera
+        self.jaw = jaw_geometry(sim)
+        self.arm_joints = list(ARM_JOINTS[sim.arm])
+        self.joint_names = self.arm_joints + list(JAW_JOINTS)
+        if sim.arm_start_pose:
+            if len(sim.arm_start_pose) != len(self.arm_joints):
+                raise ValueError(f"sim.arm_start_pose has {len(sim.arm_start_pose)} values; the "
+                                 f"{sim.arm} arm has {len(self.arm_joints)} joints")
+            self.start_pose = np.array(sim.arm_start_pose, dtype=float)
+        else:
+            self.start_pose = np.array(START_POSE[sim.arm], dtype=float)
+        self.cam = camera_model(bar, camera, self.jaw)
+        self._urdf = str(urdf_path(sim.arm, self.jaw))
+        self._tmp = tempfile.TemporaryDirectory(prefix="regrasp_sim_")
+        self._bar_urdf = Path(self._tmp.name) / "bar.urdf"
+        self._bar_urdf.write_text(bar_urdf(bar, sim.bar_section))
+        self._rng = np.random.default_rng(sim.seed)
+        self._background = None
+        self._cid = pb.connect(pb.DIRECT)
+        self.h = _Handles()
+        self.time = 0.0
+        self._steps = 0
+        self.reset(0.0)
+
+    # -- world --------------------------------------------------------------------------------
+    def _build(self) -> None:
+        c = self._cid
+        pb.resetSimulation(physicsClientId=c)
+        pb.setGravity(0.0, 0.0, -self.sim.gravity, physicsClientId=c)
+        pb.setPhysicsEngineParameter(fixedTimeStep=self.sim.physics_dt,
+                                     numSolverIterations=self.sim.solver_iterations,
+                                     enableConeFriction=0, deterministicOverlappingPairs=1,
+                                     physicsClientId=c)
+        h = _Handles()
+        h.arm = pb.loadURDF(self._urdf, useFixedBase=True, flags=pb.URDF_USE_IMPLICIT_CYLINDER,
+                            physicsClientId=c)
+        by_name = {}
+        limits = {}
+        for i in range(pb.getNumJoints(h.arm, physicsClientId=c)):
+            info = pb.getJointInfo(h.arm, i, physicsClientId=c)
+            by_name[info[1].decode()] = i
+            by_name[info[12].decode()] = i   # child link name -> link index
+            limits[i] = info[10]
+        h.arm_idx = [by_name[n] for n in self.arm_joints]
+        h.jaw_idx = [by_name[n] for n in JAW_JOINTS]
+        h.contact_idx = by_name[TIP_FRAME]
+        h.effort_limit = np.array([limits[i] for i in h.arm_idx])
+        h.bar = pb.loadURDF(str(self._bar_urdf), [0, 0, 0], flags=pb.URDF_USE_IMPLICIT_CYLINDER,
+                            physicsClientId=c)
+        # No hidden damping anywhere; the bar touches only the pads.
+        for body in (h.arm, h.bar):
+            for link in range(-1, pb.getNumJoints(body, physicsClientId=c)):
+                pb.changeDynamics(body, link, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0,
+                                  restitution=0.0, rollingFriction=0.0, spinningFriction=0.0,
+                                  physicsClientId=c)
+        pb.changeDynamics(h.bar, -1, lateralFriction=BAR_FRICTION, physicsClientId=c)
+        for link in range(-1, pb.getNumJoints(h.arm, physicsClientId=c)):
+            if link not in h.jaw_idx:
+                pb.setCollisionFilterPair(h.arm, h.bar, link, -1, 0, physicsClientId=c)
+        self._pad_mu = None
+        self._set_pad_friction(self.friction.mu)
+        # Default joint motors would lock the jaws: free them (torques are applied every step).
+        pb.setJointMotorControlArray(h.arm, h.jaw_idx, pb.VELOCITY_CONTROL, forces=[0.0, 0.0],
+                                     physicsClientId=c)
+        self.h = h
+
+    def _set_pad_friction(self, coeff: float) -> None:
+        if coeff == self._pad_mu:
+            return
+        for j in self.h.jaw_idx:
+            pb.changeDynamics(self.h.arm, j, lateralFriction=coeff, physicsClientId=self._cid)
+        self._pad_mu = coeff
+
+    def reset(self, y: float) -> None:
+        """The bar at `y` (top end above the contact) in the closed jaws, the arm at its start pose."""
+        L = self.bar_cfg.length
+        if not (math.isfinite(y) and 0.0 <= y <= L):
+            raise ValueError(f"reset y = {y!r} m is outside the bar [0, {L}] m")
+        self._build()
+        c, h = self._cid, self.h
+        for i, q in zip(h.arm_idx, self.start_pose):
+            pb.resetJointState(h.arm, i, float(q), 0.0, physicsClientId=c)
+        closed = self.jaw.open_half_width - self.bar_cfg.radius
+        for j in h.jaw_idx:
+            pb.resetJointState(h.arm, j, closed, 0.0, physicsClientId=c)
+        pos, orn = self._contact_pose()
+        R = np.reshape(pb.getMatrixFromQuaternion(orn), (3, 3))
+        centre = pos + R[:, 2] * (y - L / 2.0)
+        pb.resetBasePositionAndOrientation(h.bar, centre.tolist(), orn, physicsClientId=c)
+        pb.resetBaseVelocity(h.bar, [0, 0, 0], [0, 0, 0], physicsClientId=c)
+        if self.sim.bar_guided:
+            h.guide = pb.createConstraint(h.arm, h.contact_idx, h.bar, -1, pb.JOINT_PRISMATIC,
+                                          [0, 0, 1], [0, 0, 0], [0, 0, 0], physicsClientId=c)
+            pb.changeConstraint(h.guide, maxForce=1e6, physicsClientId=c)
+        self.time = 0.0
+        self._steps = 0
+        self._q_ref = self.start_pose.copy()
+        self._arm_cmd = np.zeros(len(self.arm_joints))
+        self._arm_holding = True
+        self._jaw_tau = np.full(2, self.sim.reset_jaw_torque)
+        self._last_arm_cmd_time = -math.inf
+        self._last_jaw_cmd_time = -math.inf
+
+    def close(self) -> None:
+        if self._cid >= 0:
+            pb.disconnect(self._cid)
+            self._cid = -1
+        self._tmp.cleanup()
+
+    # -- commands -----------------------------------------------------------------------------
+    def set_arm_command(self, values) -> None:
+        """Joint velocities (rad/s) or torques (N m), URDF order; raises CommandError, keeps the last good."""
+        arr = _check_values("arm command", values, len(self.arm_joints))
+        if self._arm_holding:
+            self._q_ref = self._arm_positions()
+        self._arm_cmd = arr
+        self._arm_holding = False
+        self._last_arm_cmd_time = self.time
+
+    def set_jaw_torques(self, values) -> None:
+        """[tau_left, tau_right] servo torques, N m, positive closes; clamped to the torque limit."""
+        arr = _check_values("gripper command", values, 2)
+        self._jaw_tau = np.clip(arr, -self.sim.jaw_torque_limit, self.sim.jaw_torque_limit)
+        self._last_jaw_cmd_time = self.time
+
+    def watchdog(self) -> bool:
+        """Hold the arm where it is when no arm command came for sim.command_timeout; True if holding."""
+        if not self._arm_holding and self.time - self._last_arm_cmd_time > self.sim.command_timeout:
+            self.hold_arm()
+        return self._arm_holding
+
+    def hold_arm(self) -> None:
+        if not self._arm_holding:
+            self._q_ref = self._arm_positions()
+        self._arm_cmd = np.zeros(len(self.arm_joints))
+        self._arm_holding = True
+
+    @property
+    def arm_holding(self) -> bool:
+        return self._arm_holding
+
+    # -- stepping -----------------------------------------------------------------------------
+    def _arm_positions(self) -> np.ndarray:
+        states = pb.getJointStates(self.h.arm, self.h.arm_idx, physicsClientId=self._cid)
+        return np.array([s[0] for s in states])
+
+    def _apply_controls(self) -> None:
+        c, h, dt = self._cid, self.h, self.sim.physics_dt
+        effort = self.sim.arm_command_interface == "effort" and not self._arm_holding
+        if effort:
+            tau = np.clip(self._arm_cmd, -h.effort_limit, h.effort_limit)
+            pb.setJointMotorControlArray(h.arm, h.arm_idx, pb.VELOCITY_CONTROL,
+                                         forces=[0.0] * len(h.arm_idx), physicsClientId=c)
+            pb.setJointMotorControlArray(h.arm, h.arm_idx, pb.TORQUE_CONTROL, forces=tau.tolist(),
+                                         physicsClientId=c)
+        else:
+            # A velocity drive that tracks the integral of its command (holds its place under load).
+            q = self._arm_positions()
+            target = self._arm_cmd + self.sim.velocity_position_gain * (self._q_ref - q)
+            pb.setJointMotorControlArray(h.arm, h.arm_idx, pb.VELOCITY_CONTROL,
+                                         targetVelocities=target.tolist(),
+                                         forces=h.effort_limit.tolist(), physicsClientId=c)
+            self._q_ref = self._q_ref + self._arm_cmd * dt
+        force = self._jaw_tau / self.sim.jaw_lever_arm
+        pb.setJointMotorControlArray(h.arm, h.jaw_idx, pb.TORQUE_CONTROL, forces=force.tolist(),
+                                     physicsClientId=c)
+        # Bullet has one friction coefficient: nu while the bar slips, mu while it sticks.
+        slip = abs(self._y_and_rate()[1]) if self._pad_contact() else 0.0
+        self._set_pad_friction(self.friction.nu if slip > self.sim.slip_speed_threshold
+                               else self.friction.mu)
+
+    def step_physics(self) -> None:
+        self._apply_controls()
+        pb.stepSimulation(physicsClientId=self._cid)
+        self._steps += 1
+        self.time = self._steps * self.sim.physics_dt
+
+    def step_period(self) -> None:
+        """One control period: sim.control_period / sim.physics_dt fixed physics steps."""
+        self.watchdog()
+        for _ in range(self.sim.steps_per_period):
+            self.step_physics()
+
+    # -- measurements -------------------------------------------------------------------------
+    def _contact_pose(self):
+        ls = pb.getLinkState(self.h.arm, self.h.contact_idx, computeForwardKinematics=1,
+                             physicsClientId=self._cid)
+        return np.array(ls[4]), ls[5]
+
+    def _contact_state(self):
+        ls = pb.getLinkState(self.h.arm, self.h.contact_idx, computeLinkVelocity=1,
+                             computeForwardKinematics=1, physicsClientId=self._cid)
+        return np.array(ls[4]), ls[5], np.array(ls[6])
+
+    def _y_and_rate(self):
+        pc, _, vc = self._contact_state()
+        pos, orn = pb.getBasePositionAndOrientation(self.h.bar, physicsClientId=self._cid)
+        v, w = pb.getBaseVelocity(self.h.bar, physicsClientId=self._cid)
+        axis = np.reshape(pb.getMatrixFromQuaternion(orn), (3, 3))[:, 2]
+        top = np.array(pos) + axis * self.bar_cfg.length / 2.0
+        v_top = np.array(v) + np.cross(w, top - np.array(pos))
+        return float(np.dot(top - pc, axis)), float(np.dot(v_top - vc, axis)), pc, vc, pos, orn
+
+    def _pad_contact(self) -> bool:
+        return any(pb.getContactPoints(self.h.bar, self.h.arm, -1, j, physicsClientId=self._cid)
+                   for j in self.h.jaw_idx)
+
+    def ground_truth(self) -> GroundTruth:
+        y, y_dot, pc, vc, pos, orn = self._y_and_rate()
+        in_jaws = 0.0 <= y <= self.bar_cfg.length and self._pad_contact()
+        return GroundTruth(self.time, y, y_dot, float(pc[2]), float(vc[2]), np.array(pos),
+                           np.array(orn), bool(in_jaws))
+
+    def joint_state(self) -> JointSample:
+        h = self.h
+        arm = pb.getJointStates(h.arm, h.arm_idx, physicsClientId=self._cid)
+        jaw = pb.getJointStates(h.arm, h.jaw_idx, physicsClientId=self._cid)
+        if self.sim.arm_command_interface == "effort" and not self._arm_holding:
+            arm_eff = np.clip(self._arm_cmd, -h.effort_limit, h.effort_limit).tolist()
+        else:
+            arm_eff = [s[3] for s in arm]
+        return JointSample(list(self.joint_names), [s[0] for s in arm] + [s[0] for s in jaw],
+                           [s[1] for s in arm] + [s[1] for s in jaw],
+                           list(arm_eff) + self._jaw_tau.tolist())
+
+    # -- camera -------------------------------------------------------------------------------
+    def marker_pixels(self) -> MarkerPixels:
+        pc, orn = self._contact_pose()
+        R = np.reshape(pb.getMatrixFromQuaternion(orn), (3, 3))
+        pos, born = pb.getBasePositionAndOrientation(self.h.bar, physicsClientId=self._cid)
+        axis = np.reshape(pb.getMatrixFromQuaternion(born), (3, 3))[:, 2]
+        half = axis * self.bar_cfg.length / 2.0
+
+        def px(p_world):
+            return self.cam.project(R.T @ (np.asarray(p_world) - pc))
+        return MarkerPixels(top=px(np.array(pos) + half), bottom=px(np.array(pos) - half),
+                            contact=self.cam.project([self.jaw.pad_depth / 2.0, 0.0, 0.0]))
+
+    def render(self) -> CameraFrame:
+        """An rgb8 image from the eye-in-hand camera (TinyRenderer, flat colours, no shadows)."""
+        c = self._cid
+        pc, orn = self._contact_pose()
+        R = np.reshape(pb.getMatrixFromQuaternion(orn), (3, 3))
+        eye = pc + R[:, 0] * self.cam.distance
+        view = pb.computeViewMatrix(eye.tolist(), pc.tolist(), R[:, 2].tolist(), physicsClientId=c)
+        # Ambient light only: every surface shows its exact colour, as the marker convention needs.
+        _, _, rgba, depth, _ = pb.getCameraImage(
+            self.cam.width, self.cam.height, view, self.cam.projection_matrix(),
+            shadow=0, lightAmbientCoeff=1.0, lightDiffuseCoeff=0.0, lightSpecularCoeff=0.0,
+            renderer=pb.ER_TINY_RENDERER, flags=pb.ER_NO_SEGMENTATION_MASK, physicsClientId=c)
+        shape = (self.cam.height, self.cam.width)
+        rgba = np.reshape(np.asarray(rgba, dtype=np.uint8), shape + (4,))
+        # Dark background: start from it and copy only the rendered pixels (few: tight framing);
+        # nothing rendered has depth 1 (the far plane).
+        if self._background is None or self._background.shape[:2] != shape:
+            self._background = np.empty(shape + (3,), dtype=np.uint8)
+            self._background[:] = BACKGROUND_RGB
+        img = self._background.copy()
+        rows, cols = np.nonzero(np.reshape(np.asarray(depth, dtype=np.float32), shape) < 1.0)
+        img[rows, cols] = rgba[rows, cols, :3]
+        if self.camera_cfg.pixel_noise > 0.0:
+            noise = self._rng.standard_normal(img.shape, dtype=np.float32) * self.camera_cfg.pixel_noise
+            img = np.clip(img + noise, 0, 255).astype(np.uint8)
+        return CameraFrame(img, self.time, self.marker_pixels(), self._y_and_rate()[0])
+
+
+def render_bar_frame(bar: Bar, camera: Camera, y: float, sim: Sim | None = None,
+                     friction: Friction | None = None) -> CameraFrame:
+    """One camera frame with the bar at `y` in the closed jaws (arm at its start pose).
+
+    For the tracker's tests: the image and the true pixel places of the markers.
+    """
+    scene = Scene(bar, friction or Friction(mu=0.85, nu=0.8, epsilon=0.005), sim or Sim(), camera)
+    try:
+        scene.reset(y)
+        return scene.render()
+    finally:
+        scene.close()
