@@ -18,9 +18,14 @@
       offset: 0.1
       delta: 10.0
       gamma: 40.0
+      impulse_duration: 0.001
+      release_tolerance: 0.0001
+      max_duration: 3.0
     catch:
       normal_force: 9.0
       clamp_duration: 0.2
+      arm_velocity: 0.05
+      max_flight_time: 0.6
     clqr:
       q: [5000.0, 100.0]
       r: 1.0
@@ -28,13 +33,29 @@
     gripper:
       max_normal_force: 60.0
       max_accel: 150.0
+      brake_accel: 100.0
+      hold_safety_factor: 2.0
     loop:
       control_rate: 1000.0
+      object_state_rate: 200.0
     supervision:
       tracking_timeout: 0.1
+      goal_tolerance: 0.002
+      hold_tolerance: 0.0002
+      settle_time: 0.3
+      hold_time: 0.1
+      slide_timeout: 3.0
+      end_margin: 0.005
     plant:
       dt: 0.0001
       duration: 5.0
+      camera_rate: 1000.0
+      camera_latency: 0.0
+      camera_noise: 0.0
+      velocity_window: 1
+    controller:
+      variant: regrasp
+      open_loop_accel: 20.0
     sim:
       arm: planar3
       physics_dt: 0.001
@@ -47,8 +68,8 @@
       min_valid_frames: 5
       max_jump: 0.03
       max_speed: 10.0
-      marker_length: 0.02
-      marker_inset: 0.01
-      jaw_occlusion_length: 0.03
+      marker_length: 0.02     # the simulator's end markers: spheres of the bar's radius on the ends
+      marker_inset: 0.0
+      jaw_occlusion_length: 0.0  # the pads flank the bar in the camera's view: they hide none of it
       scale_memory: 0.5
       publish_debug_image: false

@@ -141,8 +141,8 @@ def read_yaml(path: str | Path) -> dict[str, Any]:
 
 
 from regrasp_common.sections.model import Bar, Friction, Task  # noqa: E402
-from regrasp_common.sections.control import (Catch, Clqr, Energy, Gripper, Loop,  # noqa: E402
-                                             Plant, Supervision)
+from regrasp_common.sections.control import (Catch, Clqr, Controller, Energy, Gripper,  # noqa: E402
+                                             Loop, Plant, Supervision)
 from regrasp_common.sections.sim import Camera, Sim  # noqa: E402
 from regrasp_common.sections.perception import Tracker  # noqa: E402
 from regrasp_common.sections.hardware import Hardware  # noqa: E402
@@ -151,12 +151,12 @@ from regrasp_common.sections.hardware import Hardware  # noqa: E402
 SECTIONS: dict[str, type] = {
     "bar": Bar, "friction": Friction, "task": Task,
     "energy": Energy, "catch": Catch, "clqr": Clqr, "gripper": Gripper, "loop": Loop,
-    "supervision": Supervision, "plant": Plant,
+    "supervision": Supervision, "plant": Plant, "controller": Controller,
     "sim": Sim, "camera": Camera, "tracker": Tracker, "hardware": Hardware,
 }
 # What the control core and the 1-D plant need (`regrasp model`, the sweep on the model).
 MODEL_SECTIONS = ("bar", "friction", "task", "energy", "catch", "clqr", "gripper", "loop",
-                  "supervision", "plant")
+                  "supervision", "plant", "controller")
 
 
 @dataclass
@@ -172,6 +172,7 @@ class RegraspConfig:
     loop: Loop | None = None
     supervision: Supervision | None = None
     plant: Plant | None = None
+    controller: Controller | None = None
     sim: Sim | None = None
     camera: Camera | None = None
     tracker: Tracker | None = None
@@ -199,6 +200,11 @@ class RegraspConfig:
         return dataclasses.replace(self, **sections)
 
 
+def _all_defaults(cls) -> bool:
+    return all(f.default is not dataclasses.MISSING or f.default_factory is not dataclasses.MISSING
+               for f in fields(cls))
+
+
 def config_from_mapping(data: Mapping[str, Any], sections=MODEL_SECTIONS, source: str = "") -> RegraspConfig:
     unknown = [k for k in data if k not in SECTIONS]
     if unknown:
@@ -210,6 +216,8 @@ def config_from_mapping(data: Mapping[str, Any], sections=MODEL_SECTIONS, source
     for name, cls in SECTIONS.items():
         if name in data:
             built[name] = section_from_mapping(cls, name, data[name])
+        elif name in wanted and _all_defaults(cls):
+            built[name] = cls()  # a section whose keys all have defaults may be left out
         elif name in wanted:
             raise ConfigError(f"missing section '{name}'" + (f" in {source}" if source else ""))
     return RegraspConfig(source=source, **built).validate()
@@ -228,3 +236,31 @@ def config_to_mapping(cfg: RegraspConfig) -> dict[str, Any]:
 def dump_params_yaml(cfg: RegraspConfig) -> str:
     """The config as a ROS 2 params file (for nodes started with --params-file)."""
     return yaml.safe_dump({WILDCARD: {ROS_PARAMETERS: config_to_mapping(cfg)}}, sort_keys=False)
+
+
+def with_overrides(cfg: RegraspConfig, overrides: Mapping[str, Any]) -> RegraspConfig:
+    """A copy of cfg with `section.key` values replaced, validated like a file (bad keys refused)."""
+    data = config_to_mapping(cfg)
+    for dotted, value in overrides.items():
+        section, sep, key = str(dotted).partition(".")
+        if not sep or not key:
+            raise ConfigError(f"override '{dotted}' must be written section.key")
+        if section not in SECTIONS:
+            close = difflib.get_close_matches(section, list(SECTIONS), n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise ConfigError(f"unknown section '{section}' in override '{dotted}'{hint}")
+        data.setdefault(section, {})[key] = value
+    sections = [name for name in SECTIONS if name in data]
+    return config_from_mapping(data, sections=sections, source=cfg.source)
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """`section.key=value` (the value read as YAML: 0.1, true, [1, 2]) for command-line overrides."""
+    key, sep, raw = text.partition("=")
+    if not sep:
+        raise ConfigError(f"override {text!r} must be written section.key=value")
+    try:
+        value = yaml.safe_load(raw)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"override {text!r}: the value is not valid YAML: {exc}") from exc
+    return key.strip(), value

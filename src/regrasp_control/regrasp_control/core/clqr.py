@@ -1,0 +1,121 @@
+"""The clipped LQR of the slide (Section 4.2): eqs. (19)-(28).
+
+The relative joint linearised at x_d = (y_d, 0) with f_d = m g is x_e' = A x_e + B f_e with
+A = [[0, 1], [0, 0]], B = [0, 1/m]^T (eqs. (20)-(21)). The gains come from python-control's LQR
+(scipy's Riccati solver, no slycot): continuous time as in the paper, or discrete time for the period
+at which the object state actually arrives (the camera's), since a 200 Hz loop cannot realise the
+continuous design's fast pole for stiff weights.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from regrasp_control.core.friction import G, normal_force_for_friction
+
+
+def joint_model(mass: float) -> tuple[np.ndarray, np.ndarray]:
+    """(A, B) of eq. (21)."""
+    if not mass > 0.0:
+        raise ValueError(f"mass must be > 0 kg, got {mass!r}")
+    return np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0 / mass]])
+
+
+def _check_weights(q, r) -> tuple[np.ndarray, float]:
+    q = [float(v) for v in q]
+    if len(q) != 2 or min(q) < 0.0:
+        raise ValueError(f"Q = diag{tuple(q)} must have two non-negative weights")
+    if q[0] <= 0.0:
+        raise ValueError(f"Q[0] = {q[0]} must be > 0: without a position weight the gain k1 is 0")
+    if not r > 0.0:
+        raise ValueError(f"R = {r!r} must be > 0")
+    return np.diag(q), float(r)
+
+
+def lqr_gains(mass: float, q, r: float) -> np.ndarray:
+    """K of eq. (23) for the continuous-time joint (20)-(21), via control.lqr(method='scipy')."""
+    import control
+    A, B = joint_model(mass)
+    Q, R = _check_weights(q, r)
+    K, _, _ = control.lqr(A, B, Q, R, method="scipy")
+    return np.asarray(K, dtype=float).reshape(2)
+
+
+def discrete_lqr_gains(mass: float, q, r: float, period: float) -> np.ndarray:
+    """K for the joint sampled with a zero-order hold at `period`, weights Q T and R T (the same cost).
+
+    The state is sampled and the force held for one period, so this is the design for a loop that
+    gets a new (y, y_dot) once per camera frame.
+    """
+    import control
+    if not period > 0.0:
+        raise ValueError(f"period must be > 0 s, got {period!r}")
+    A, B = joint_model(mass)
+    Q, R = _check_weights(q, r)
+    sysd = control.c2d(control.ss(A, B, np.eye(2), np.zeros((2, 1))), period, method="zoh")
+    K, _, _ = control.dlqr(sysd.A, sysd.B, Q * period, R * period, method="scipy")
+    return np.asarray(K, dtype=float).reshape(2)
+
+
+def closed_loop_matrix(mass: float, gains) -> np.ndarray:
+    """A - B K of eq. (29)."""
+    A, B = joint_model(mass)
+    return A - B @ np.asarray(gains, dtype=float).reshape(1, 2)
+
+
+def closed_loop_eigenvalues(mass: float, gains) -> np.ndarray:
+    return np.sort(np.linalg.eigvals(closed_loop_matrix(mass, gains)).real)
+
+
+def sampled_spectral_radius(mass: float, gains, period: float) -> float:
+    """Spectral radius of the linear loop when the gains act on samples held for `period` (< 1: stable)."""
+    import control
+    A, B = joint_model(mass)
+    sysd = control.c2d(control.ss(A, B, np.eye(2), np.zeros((2, 1))), period, method="zoh")
+    Acl = sysd.A - sysd.B @ np.asarray(gains, dtype=float).reshape(1, 2)
+    return float(max(abs(np.linalg.eigvals(Acl))))
+
+
+@dataclass(frozen=True)
+class ClippedLqr:
+    """f* of eq. (26), the region of attraction (27), the clipped law (28) and its normal force via (7)."""
+
+    mass: float
+    k1: float
+    k2: float
+    y_goal: float
+    f_min: float
+    mu: float
+    nu: float
+    epsilon: float
+    max_normal_force: float
+
+    def __post_init__(self):
+        if not (self.k1 > 0.0 and self.k2 > 0.0):
+            raise ValueError(f"cLQR gains must be > 0, got K = ({self.k1!r}, {self.k2!r})")
+
+    @property
+    def f_goal(self) -> float:
+        """f_d = m g: the friction that holds the bar at rest at y_d."""
+        return self.mass * G
+
+    def optimal_force(self, y: float, y_dot: float) -> float:
+        """f* = -K (x - x_d) + f_d: eq. (26)."""
+        return -self.k1 * (y - self.y_goal) - self.k2 * y_dot + self.f_goal
+
+    def in_region(self, y: float, y_dot: float) -> bool:
+        """Eq. (27): y_dot <= (f_d - k1 (y - y_d)) / k2, i.e. f* >= 0."""
+        return y_dot <= (self.f_goal - self.k1 * (y - self.y_goal)) / self.k2
+
+    def force(self, y: float, y_dot: float) -> tuple[float, bool]:
+        """(f, clipped) of eq. (28): f* inside the region of attraction, else f_min."""
+        if self.in_region(y, y_dot):
+            return self.optimal_force(y, y_dot), False
+        return self.f_min, True
+
+    def normal_force(self, f: float, y_dot: float) -> float:
+        """The f_N that realises f through (7), never below the one giving f_min, never above the jaws' limit."""
+        floor = self.f_min / self.nu
+        f_n = normal_force_for_friction(f, y_dot, self.mu, self.nu, self.epsilon, f_n_floor=floor)
+        return min(f_n, self.max_normal_force)

@@ -1,0 +1,244 @@
+"""One regrasp of the controller on the 1-D hybrid plant, with a model of the camera: `run_regrasp`.
+
+The loop is the graph's in miniature: every control period the controller gets the gripper's height
+and velocity (exact, like joint encoders) and the newest object state; the camera samples the true y at
+its own rate, adds Gaussian noise, delivers the sample `latency` later, and y_dot comes from
+regrasp_perception.velocity.VelocityEstimator (second-order backward difference on the samples' own
+stamps, optional mean filter), as in the tracker node. The plant's bar may differ from the
+controller's model (mass, mu, nu) and the arm may realise a scaled acceleration (accel_gain).
+"""
+from __future__ import annotations
+
+import math
+import random
+from collections import deque
+from dataclasses import dataclass, field
+
+from regrasp_control.core.energy import energy
+from regrasp_control.core.plant import HybridPlant, PlantParams
+from regrasp_control.core.state_machine import (ControllerOptions, ControllerParams, Measurement,
+                                                Phase, RegraspController, controller_options)
+
+# Time the run goes on after the controller ended (done/abort), to see that the bar stays put, s.
+POST_TERMINAL_TIME = 0.2
+# A bar slower than this relative to the jaws counts as at rest at the end of a run (the paper's cLQR
+# approaches y_d from above with the friction exactly balanced and may creep without sticking), m/s.
+REST_SPEED = 1e-4
+PLANT_OVERRIDE_KEYS = ("mass", "mu", "nu", "accel_gain")
+
+
+@dataclass(frozen=True)
+class SensorModel:
+    """The camera of the 1-D model: rate (Hz), latency (s), Gaussian noise on y (m), mean filter window."""
+
+    rate: float = 1000.0
+    latency: float = 0.0
+    noise: float = 0.0
+    window: int = 1
+
+    def __post_init__(self):
+        if not (math.isfinite(self.rate) and self.rate > 0.0):
+            raise ValueError(f"sensor rate = {self.rate!r} Hz must be > 0")
+        if not (math.isfinite(self.latency) and self.latency >= 0.0):
+            raise ValueError(f"sensor latency = {self.latency!r} s must be >= 0")
+        if not (math.isfinite(self.noise) and self.noise >= 0.0):
+            raise ValueError(f"sensor noise = {self.noise!r} m must be >= 0")
+        if not (isinstance(self.window, int) and self.window >= 1):
+            raise ValueError(f"sensor window = {self.window!r} must be an integer >= 1")
+
+    @classmethod
+    def from_config(cls, cfg) -> "SensorModel":
+        p = cfg.plant
+        return cls(rate=p.camera_rate, latency=p.camera_latency, noise=p.camera_noise, window=p.velocity_window)
+
+
+@dataclass
+class RunResult:
+    """Time series at the control rate and the outcome of one run."""
+
+    controller: str
+    y0: float
+    y_goal: float
+    t: list[float] = field(default_factory=list)
+    y: list[float] = field(default_factory=list)
+    y_dot: list[float] = field(default_factory=list)
+    y_w: list[float] = field(default_factory=list)
+    y_w_dot: list[float] = field(default_factory=list)
+    y_meas: list[float] = field(default_factory=list)
+    y_dot_meas: list[float] = field(default_factory=list)
+    a: list[float] = field(default_factory=list)
+    f_n: list[float] = field(default_factory=list)
+    f: list[float] = field(default_factory=list)
+    energy: list[float] = field(default_factory=list)
+    goal_energy: list[float] = field(default_factory=list)
+    phase: list[int] = field(default_factory=list)
+    clipped: list[bool] = field(default_factory=list)
+    # outcome
+    y_final: float = math.nan
+    error: float = math.nan
+    success: bool = False
+    dropped: bool = False
+    at_rest: bool = False
+    regrasp_time: float = math.nan
+    outcome_phase: str = ""
+    reason: str = ""
+    phases: list[dict] = field(default_factory=list)
+    transitions: list[dict] = field(default_factory=list)
+    min_normal_force: float = math.inf
+    friction_max_positive_work: float = 0.0
+    friction_work: float = 0.0
+    max_gripper_rise: float = 0.0
+
+    def phase_time(self, name: str, edge: str = "start") -> float:
+        """Start (or end) time of the first phase of that name, NaN if it never happened."""
+        for ph in self.phases:
+            if ph["phase"] == name:
+                return ph[edge]
+        return math.nan
+
+    def summary(self) -> dict:
+        return {"controller": self.controller, "y0": self.y0, "y_goal": self.y_goal, "y_final": self.y_final,
+                "error_m": self.error, "success": self.success, "dropped": self.dropped, "at_rest": self.at_rest,
+                "regrasp_time_s": self.regrasp_time, "outcome": self.outcome_phase, "reason": self.reason,
+                "phases": self.phases, "transitions": self.transitions,
+                "min_normal_force_n": self.min_normal_force,
+                "friction_max_positive_work_j": self.friction_max_positive_work,
+                "max_gripper_rise_m": self.max_gripper_rise}
+
+
+def plant_params(cfg, overrides: dict | None = None) -> PlantParams:
+    o = dict(overrides or {})
+    bad = [k for k in o if k not in PLANT_OVERRIDE_KEYS]
+    if bad:
+        raise ValueError(f"unknown plant override {bad[0]!r}; known: {', '.join(PLANT_OVERRIDE_KEYS)}")
+    return PlantParams(mass=o.get("mass", cfg.bar.mass), length=cfg.bar.length, mu=o.get("mu", cfg.friction.mu),
+                       nu=o.get("nu", cfg.friction.nu), epsilon=cfg.friction.epsilon,
+                       max_accel=cfg.gripper.max_accel, accel_gain=o.get("accel_gain", 1.0))
+
+
+def run_regrasp(cfg, y0: float | None = None, yd: float | None = None,
+                controller: str | ControllerOptions = "regrasp", plant_overrides: dict | None = None,
+                sensor: SensorModel | None = None, seed: int = 0, record: bool = True,
+                duration: float | None = None) -> RunResult:
+    """Run one regrasp from y0 to yd (defaults: the config's task) and return its series and outcome."""
+    y0 = cfg.task.y0 if y0 is None else float(y0)
+    yd = cfg.task.yd if yd is None else float(yd)
+    L = cfg.bar.length
+    for name, v in (("y0", y0), ("yd", yd)):
+        if not (math.isfinite(v) and 0.0 <= v <= L):
+            raise ValueError(f"{name} = {v!r} m is outside the bar [0, {L}] m")
+    options = controller_options(controller) if isinstance(controller, str) else controller
+    params = ControllerParams.from_config(cfg)
+    ctl = RegraspController(params, options)
+    plant = HybridPlant(plant_params(cfg, plant_overrides), y0=y0)
+    sensor = sensor or SensorModel.from_config(cfg)
+    from regrasp_perception.velocity import VelocityEstimator
+    estimator = VelocityEstimator(window=sensor.window)
+    rng = random.Random(seed)
+
+    period = params.control_period
+    dt = cfg.plant.dt
+    n_sub = max(1, int(round(period / dt)))
+    dt = period / n_sub
+    t_end = cfg.plant.duration if duration is None else duration
+    n_steps = int(round(t_end / period))
+    cam_period = 1.0 / sensor.rate
+    noise = sensor.noise
+
+    def sample(y):
+        return y + rng.gauss(0.0, noise) if noise > 0.0 else y
+
+    # The camera ran before the start: the estimator is warm when the regrasp begins.
+    est = None
+    for k in range(estimator.min_samples + sensor.window, 0, -1):
+        est = estimator.update(-k * cam_period, sample(y0))
+    pending: deque[tuple[float, float, float]] = deque()   # (delivery time, stamp, y)
+    next_cam = 0.0
+    obj = (est.y, est.y_dot, est.t, est.valid)
+
+    res = RunResult(controller=options.name, y0=y0, y_goal=yd)
+    ctl.start(yd)
+    s = plant.s
+    m_true = plant.p.mass
+    y_w0 = s.y_w
+    t_terminal = math.nan
+    settled_since = math.nan   # the bar near the goal and at rest (true state) since then
+    tol = params.goal_tolerance
+    eps = cfg.friction.epsilon
+    rec = record
+    for i in range(n_steps + 1):
+        t = i * period
+        # camera samples up to now (taken on the plant's grid), delivered after the latency
+        while next_cam <= t + 1e-12:
+            pending.append((next_cam + sensor.latency, next_cam, sample(s.y)))
+            next_cam += cam_period
+        while pending and pending[0][0] <= t + 1e-12:
+            _, stamp, ym = pending.popleft()
+            e = estimator.update(stamp, ym)
+            obj = (e.y, e.y_dot, stamp, e.valid)
+        m = Measurement(t=t, gripper_height=s.y_w, gripper_velocity=s.v_w, y=obj[0], y_dot=obj[1],
+                        object_stamp=obj[2], object_valid=obj[3])
+        cmd = ctl.step(m)
+        if cmd.normal_force < res.min_normal_force:
+            res.min_normal_force = cmd.normal_force
+        if rec:
+            res.t.append(t)
+            res.y.append(s.y)
+            res.y_dot.append(s.y_dot)
+            res.y_w.append(s.y_w)
+            res.y_w_dot.append(s.v_w)
+            res.y_meas.append(obj[0])
+            res.y_dot_meas.append(obj[1])
+            res.energy.append(energy(m_true, s.y, s.v_w + s.y_dot))
+            res.goal_energy.append(cmd.goal_energy)
+            res.phase.append(int(cmd.phase))
+            res.clipped.append(cmd.clipped)
+            res.f_n.append(cmd.normal_force)
+        if s.y_w - y_w0 > res.max_gripper_rise:
+            res.max_gripper_rise = s.y_w - y_w0
+        for _ in range(n_sub):
+            plant.step(cmd.accel, cmd.normal_force, dt)
+        if rec:
+            res.a.append(plant.last_accel)
+            res.f.append(plant.last_friction)
+        if abs(s.y - yd) <= tol and abs(s.y_dot) <= eps:
+            if math.isnan(settled_since):
+                settled_since = s.t
+        else:
+            settled_since = math.nan
+        if s.dropped:
+            break
+        if ctl.outcome is not None:
+            if math.isnan(t_terminal):
+                t_terminal = t
+            elif t - t_terminal >= POST_TERMINAL_TIME:
+                break
+
+    # outcome
+    res.y_final = s.y
+    res.error = s.y - yd
+    res.dropped = s.dropped
+    res.at_rest = (s.stuck or abs(s.y_dot) <= REST_SPEED) and not s.dropped
+    res.friction_work = plant.friction_work
+    res.friction_max_positive_work = plant.max_positive_work
+    out = ctl.outcome
+    res.outcome_phase = out.phase.name if out is not None else ctl.phase.name
+    res.reason = out.reason if out is not None else ctl.reason
+    if s.dropped:
+        res.reason = f"bar left the jaws at t = {s.t:.3f} s (y = {s.y:.4f} m); controller: {res.reason}"
+    physical = res.at_rest and abs(res.error) <= params.goal_tolerance
+    res.success = physical and (out is None or out.success)
+    if out is not None and out.success:
+        res.regrasp_time = out.t
+    elif physical and out is None:
+        res.regrasp_time = settled_since
+    t_last = s.t
+    trs = ctl.transitions
+    res.transitions = [{"t": tr.t, "from": tr.source.name, "to": tr.target.name, "reason": tr.reason} for tr in trs]
+    phases = [("IDLE", 0.0)] + [(tr.target.name, tr.t) for tr in trs]
+    res.phases = [{"phase": name, "start": t0, "end": (phases[k + 1][1] if k + 1 < len(phases) else t_last)}
+                  for k, (name, t0) in enumerate(phases)]
+    return res
+
+
+__all__ = ["SensorModel", "RunResult", "run_regrasp", "plant_params", "Phase", "PLANT_OVERRIDE_KEYS"]

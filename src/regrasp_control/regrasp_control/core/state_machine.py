@@ -1,0 +1,573 @@
+"""The regrasp algorithm of Section 4.3 as a pure state machine: one `step` per control period.
+
+Measurement in (gripper height and velocity fresh every step, the object state (y, y_dot) with its
+stamp and validity, as the camera delivers it), Command out (gripper acceleration a, normal force f_N,
+friction force f, phase, ...). No clock, no threads, no globals: the caller owns time.
+
+Phases: IDLE -> IMPULSE -> ENERGY_PUMPING -> RELEASE_BRAKE -> FREE_FLIGHT -> CATCH -> SLIDE -> HOLD ->
+DONE, or IDLE -> SLIDE when the goal has less potential energy than the start (no toss), and ABORT from
+any active phase. Every transition carries a reason. DONE and ABORT are terminal and hold the bar.
+Faults (object state invalid or stale for longer than supervision.tracking_timeout, non-finite inputs,
+out-of-order stamps, the bar near an end of the jaws, a phase that takes too long) end in a safe hold:
+the arm brakes to rest and the jaws clamp with the no-slip force (9) times the safety factor.
+"""
+from __future__ import annotations
+
+import dataclasses
+import enum
+import math
+from dataclasses import dataclass
+
+from regrasp_control.core import clqr as clqr_mod
+from regrasp_control.core.energy import (EnergyToss, compensated_goal_energy, energy, goal_energy,
+                                         needs_toss, release_velocity)
+from regrasp_control.core.friction import (G, friction_force, net_tangential_force,
+                                           no_slip_normal_force)
+
+
+class Phase(enum.IntEnum):
+    """Numbered as regrasp_interfaces/SupervisorStatus.PHASE_*."""
+
+    IDLE = 0
+    IMPULSE = 1
+    ENERGY_PUMPING = 2
+    RELEASE_BRAKE = 3
+    FREE_FLIGHT = 4
+    CATCH = 5
+    SLIDE = 6
+    HOLD = 7
+    DONE = 8
+    ABORT = 9
+
+
+TERMINAL = (Phase.DONE, Phase.ABORT)
+# Phases in which the toss has the bar in flight (the jaws only give f_min).
+IN_FLIGHT = (Phase.RELEASE_BRAKE, Phase.FREE_FLIGHT)
+# Floating-point slack on phase durations that are whole control periods.
+_TIME_SLACK = 1e-9
+# Gripper speed below which the arm counts as at rest after braking, m/s.
+REST_SPEED = 1e-3
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What the controller sees at time t (seconds, the caller's clock: sim time in the graph)."""
+
+    t: float
+    gripper_height: float     # y_w, m (joint encoders, fresh)
+    gripper_velocity: float   # y_w_dot, m/s
+    y: float                  # the paper's y, m (camera; may be old or invalid)
+    y_dot: float              # m/s
+    object_stamp: float       # stamp of the image (y, y_dot) come from, s
+    object_valid: bool = True
+
+
+@dataclass(frozen=True)
+class Command:
+    accel: float              # gripper vertical acceleration a, m/s^2, world z up
+    normal_force: float       # f_N, N (>= 0)
+    friction_force: float     # the friction force f the controller expects or asks for, N, up positive
+    phase: Phase
+    clipped: bool             # the cLQR (28) gave f_min this step
+    energy: float             # E (10), J
+    goal_energy: float        # E'_d (toss) or E_d = m g y_d (slide), J
+    reason: str               # reason of the last transition
+
+
+@dataclass(frozen=True)
+class Transition:
+    t: float
+    source: Phase
+    target: Phase
+    reason: str
+
+
+@dataclass(frozen=True)
+class Outcome:
+    success: bool
+    phase: Phase              # DONE or ABORT
+    reason: str
+    t: float
+    y: float                  # last measured y
+
+
+@dataclass(frozen=True)
+class ControllerOptions:
+    """Variant switches, so one runner can run the paper's algorithm, the project's, or an open-loop toss."""
+
+    name: str
+    hold_force_as_printed: bool = False   # eq. (9) with the printed sign slip
+    hold_safety_factor: float | None = None  # None: gripper.hold_safety_factor of the config
+    one_sided_catch: bool = True          # catch at the first y_dot <= eps after the apex (else |y_dot| <= eps)
+    compensate_toss_loss: bool = True     # raise E'_d by the flight and braking losses
+    discrete_lqr: bool = True             # gains for the object-state period (else the continuous ones)
+    terminal_hold: bool = True            # end the slide with a firm static hold and DONE
+    open_loop_toss: bool = False          # a fixed release velocity from the nominal model, no energy law
+
+
+PRESETS: dict[str, ControllerOptions] = {
+    "paper": ControllerOptions(name="paper", hold_force_as_printed=True, hold_safety_factor=1.0,
+                               one_sided_catch=False, compensate_toss_loss=False, discrete_lqr=False,
+                               terminal_hold=False),
+    "regrasp": ControllerOptions(name="regrasp"),
+    "open_loop": ControllerOptions(name="open_loop", open_loop_toss=True),
+}
+
+
+def controller_options(name: str) -> ControllerOptions:
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise ValueError(f"controller variant {name!r} is not one of {', '.join(PRESETS)}") from None
+
+
+@dataclass(frozen=True)
+class ControllerParams:
+    """The controller's model of the world and its settings: from a RegraspConfig (`from_config`)."""
+
+    mass: float
+    length: float
+    mu: float
+    nu: float
+    epsilon: float
+    offset: float
+    delta: float
+    gamma: float
+    impulse_duration: float
+    release_tolerance: float
+    max_toss_time: float
+    catch_force: float
+    clamp_duration: float
+    catch_arm_velocity: float
+    max_flight_time: float
+    q: tuple[float, float]
+    r: float
+    f_min: float
+    max_normal_force: float
+    max_accel: float
+    brake_accel: float
+    hold_safety_factor: float
+    control_period: float
+    object_period: float
+    tracking_timeout: float
+    goal_tolerance: float
+    hold_tolerance: float
+    settle_time: float
+    hold_time: float
+    slide_timeout: float
+    end_margin: float
+    open_loop_accel: float
+
+    @classmethod
+    def from_config(cls, cfg) -> "ControllerParams":
+        for name in ("energy", "catch", "clqr", "gripper", "loop", "supervision"):
+            if getattr(cfg, name) is None:
+                raise ValueError(f"the controller needs the config section '{name}'")
+        e, c, q, g, lp, s = cfg.energy, cfg.catch, cfg.clqr, cfg.gripper, cfg.loop, cfg.supervision
+        ctl = cfg.controller
+        return cls(mass=cfg.bar.mass, length=cfg.bar.length, mu=cfg.friction.mu, nu=cfg.friction.nu,
+                   epsilon=cfg.friction.epsilon, offset=e.offset, delta=e.delta, gamma=e.gamma,
+                   impulse_duration=e.impulse_duration, release_tolerance=e.release_tolerance,
+                   max_toss_time=e.max_duration, catch_force=c.normal_force, clamp_duration=c.clamp_duration,
+                   catch_arm_velocity=c.arm_velocity, max_flight_time=c.max_flight_time,
+                   q=(q.q[0], q.q[1]), r=q.r, f_min=q.f_min, max_normal_force=g.max_normal_force,
+                   max_accel=g.max_accel, brake_accel=g.brake_accel, hold_safety_factor=g.hold_safety_factor,
+                   control_period=1.0 / lp.control_rate, object_period=1.0 / lp.object_state_rate,
+                   tracking_timeout=s.tracking_timeout, goal_tolerance=s.goal_tolerance,
+                   hold_tolerance=s.hold_tolerance,
+                   settle_time=s.settle_time, hold_time=s.hold_time, slide_timeout=s.slide_timeout,
+                   end_margin=s.end_margin,
+                   open_loop_accel=ctl.open_loop_accel if ctl is not None else 20.0)
+
+
+@dataclass
+class _Run:
+    """What one regrasp remembers between steps."""
+
+    y_goal: float
+    offset: float
+    t_start: float
+    y_start: float = math.nan
+    y_catch: float = math.nan
+    toss: EnergyToss | None = None
+    open_loop_time: float = 0.0
+    t_release: float = math.nan
+    catch_armed: bool = False
+    rest_since: float = math.nan
+    clqr: clqr_mod.ClippedLqr | None = None
+
+
+class RegraspController:
+    """The supervisor's brain: call `start(y_goal)`, then `step(measurement)` once per control period."""
+
+    def __init__(self, params: ControllerParams, options: ControllerOptions | str = "regrasp"):
+        self.p = params
+        self.options = controller_options(options) if isinstance(options, str) else options
+        self.safety = (self.options.hold_safety_factor if self.options.hold_safety_factor is not None
+                       else params.hold_safety_factor)
+        if self.options.discrete_lqr:
+            k = clqr_mod.discrete_lqr_gains(params.mass, params.q, params.r, params.object_period)
+        else:
+            k = clqr_mod.lqr_gains(params.mass, params.q, params.r)
+        self.gains = (float(k[0]), float(k[1]))
+        if not (self.gains[0] > 0.0 and self.gains[1] > 0.0):
+            raise ValueError(f"cLQR gains K = {self.gains} must be positive; check clqr.q and clqr.r")
+        self.transitions: list[Transition] = []
+        self.reset()
+
+    # ---- public state ----------------------------------------------------------------------------
+    @property
+    def phase(self) -> Phase:
+        return self._phase
+
+    @property
+    def outcome(self) -> Outcome | None:
+        """Set once the regrasp has ended (DONE or ABORT), else None."""
+        return self._outcome
+
+    @property
+    def reason(self) -> str:
+        return self._reason
+
+    @property
+    def active(self) -> bool:
+        return self._run is not None and self._phase not in TERMINAL
+
+    @property
+    def y_goal(self) -> float:
+        return self._run.y_goal if self._run is not None else math.nan
+
+    # ---- commands from outside -------------------------------------------------------------------
+    def reset(self) -> None:
+        """Back to IDLE with no regrasp (the bar is held where it is)."""
+        self._phase = Phase.IDLE
+        self._reason = "reset"
+        self._phase_since = -math.inf
+        self._outcome: Outcome | None = None
+        self._run: _Run | None = None
+        self._pending: tuple[float, float] | None = None
+        self._last_t = -math.inf
+        self._last_stamp = -math.inf
+        self._last_valid_stamp = -math.inf
+        self._last_m: Measurement | None = None
+        self._abort_request: str | None = None
+
+    def check_goal(self, y_goal: float, offset: float | None = None) -> str:
+        """Why this goal cannot be accepted (empty when it can)."""
+        if not math.isfinite(y_goal) or not 0.0 <= y_goal <= self.p.length:
+            return f"goal y_d = {y_goal!r} m is outside the bar [0, {self.p.length}] m"
+        if offset is not None and (not math.isfinite(offset) or offset < 0.0):
+            return f"offset lambda = {offset!r} m must be >= 0"
+        return ""
+
+    def start(self, y_goal: float, offset: float | None = None) -> None:
+        """Accept a regrasp to y_goal (offset None: the configured lambda). Raises ValueError on a bad goal."""
+        why = self.check_goal(y_goal, offset)
+        if why:
+            raise ValueError(why)
+        if self.active and self._phase != Phase.IDLE:
+            raise ValueError(f"a regrasp is running (phase {self._phase.name})")
+        self.reset()
+        self._pending = (float(y_goal), float(self.p.offset if offset is None else offset))
+
+    def abort(self, reason: str) -> None:
+        """End the regrasp now in a safe hold; takes effect at the next step (or at once if idle)."""
+        self._abort_request = reason or "aborted"
+        if self._run is None and self._pending is None and self._phase not in TERMINAL:
+            self._finish(self._last_t if math.isfinite(self._last_t) else 0.0, Phase.ABORT, self._abort_request)
+
+    def cancel(self) -> None:
+        self.abort("cancelled")
+
+    # ---- commands out ----------------------------------------------------------------------------
+    def hold_force(self, accel: float) -> float:
+        """f_N that keeps the bar fixed while the gripper accelerates at a: eq. (9) (as the variant reads it)."""
+        f_n = no_slip_normal_force(self.p.mass, accel, self.p.mu, self.safety, self.options.hold_force_as_printed)
+        return min(f_n, self.p.max_normal_force)
+
+    def _brake_accel(self, v_w: float) -> float:
+        """Deceleration to rest within the braking limit, dead-beat in the last control period."""
+        return -math.copysign(min(self.p.brake_accel, abs(v_w) / self.p.control_period), v_w)
+
+    def safe_hold_command(self, m: Measurement | None = None, reason: str = "") -> Command:
+        """Arm brakes to rest, jaws clamp with the safety-factored holding force (never below the static one)."""
+        v_w = m.gripper_velocity if m is not None and math.isfinite(m.gripper_velocity) else 0.0
+        a = self._brake_accel(v_w)
+        f_static = no_slip_normal_force(self.p.mass, 0.0, self.p.mu, max(self.p.hold_safety_factor, 1.0))
+        f_moving = no_slip_normal_force(self.p.mass, a, self.p.mu, max(self.p.hold_safety_factor, 1.0))
+        f_n = min(max(f_static, f_moving), self.p.max_normal_force)
+        return Command(accel=a, normal_force=f_n, friction_force=self.p.mass * (G + a), phase=self._phase,
+                       clipped=False, energy=self._energy_of(m), goal_energy=self._goal_energy(),
+                       reason=reason or self._reason)
+
+    # ---- the step --------------------------------------------------------------------------------
+    def step(self, m: Measurement) -> Command:
+        fault = self._input_fault(m)
+        if fault and (self._run is not None or self._pending is not None) and self._phase not in TERMINAL:
+            self._finish(m.t if math.isfinite(m.t) else self._last_t, Phase.ABORT, fault)
+        if math.isfinite(m.t):
+            self._last_t = max(self._last_t, m.t)
+        if m.object_valid and math.isfinite(m.object_stamp) and not fault:
+            self._last_stamp = max(self._last_stamp, m.object_stamp)
+            if math.isfinite(m.y) and math.isfinite(m.y_dot):
+                self._last_valid_stamp = max(self._last_valid_stamp, m.object_stamp)
+        if fault:
+            return self.safe_hold_command(m)
+        self._last_m = m
+        if self._abort_request is not None and self._phase not in TERMINAL:
+            self._finish(m.t, Phase.ABORT, self._abort_request)
+        if self._phase in TERMINAL:
+            return self.safe_hold_command(m)
+        if self._pending is not None:
+            return self._begin(m)
+        if self._run is None:
+            return self.safe_hold_command(m)  # IDLE: hold the bar, keep the arm at rest
+        run = self._run
+        stale = m.t - self._last_valid_stamp
+        if stale > self.p.tracking_timeout:
+            self._finish(m.t, Phase.ABORT, f"object state invalid or stale for {stale:.3f} s > "
+                                           f"supervision.tracking_timeout {self.p.tracking_timeout} s")
+            return self.safe_hold_command(m)
+        handler = _HANDLERS[self._phase]
+        return handler(self, run, m)
+
+    # ---- phases ----------------------------------------------------------------------------------
+    def _begin(self, m: Measurement) -> Command:
+        y_goal, offset = self._pending
+        fresh = m.object_valid and math.isfinite(m.y) and m.t - m.object_stamp <= self.p.tracking_timeout
+        if not fresh:
+            if self._phase_since == -math.inf:
+                self._phase_since = m.t
+            if m.t - self._phase_since > self.p.tracking_timeout:
+                self._pending = None
+                self._run = _Run(y_goal=y_goal, offset=offset, t_start=m.t)
+                self._finish(m.t, Phase.ABORT, "no valid object state to start from")
+            return self.safe_hold_command(m)
+        self._pending = None
+        run = self._run = _Run(y_goal=y_goal, offset=offset, t_start=m.t, y_start=m.y)
+        p = self.p
+        run.clqr = clqr_mod.ClippedLqr(mass=p.mass, k1=self.gains[0], k2=self.gains[1], y_goal=y_goal,
+                                       f_min=p.f_min, mu=p.mu, nu=p.nu, epsilon=p.epsilon,
+                                       max_normal_force=p.max_normal_force)
+        if not needs_toss(m.y, y_goal):
+            self._go(m.t, Phase.SLIDE, f"goal y_d = {y_goal:.4f} m is not above the start y_o = {m.y:.4f} m: "
+                                       "lower potential energy, toss skipped")
+            return self._slide(run, m)
+        # The catch point y'_d = y_d + lambda, kept inside the bar (near its end the offset shrinks).
+        run.y_catch = min(y_goal + offset, p.length - max(p.end_margin, 0.5 * (p.length - y_goal)))
+        run.y_catch = max(run.y_catch, y_goal)
+        if self.options.compensate_toss_loss or self.options.open_loop_toss:
+            e_goal = compensated_goal_energy(p.mass, m.y, run.y_catch, p.f_min, p.brake_accel)
+        else:
+            e_goal = goal_energy(p.mass, run.y_catch, 0.0)
+        run.toss = EnergyToss(mass=p.mass, y_start=m.y, goal_energy=e_goal, delta=p.delta, gamma=p.gamma,
+                              impulse_duration=p.impulse_duration, release_tolerance=p.release_tolerance)
+        if self.options.open_loop_toss:
+            v = release_velocity(m.y, run.y_catch, p.mass, p.f_min, p.brake_accel)
+            run.open_loop_time = v / p.open_loop_accel
+            self._go(m.t, Phase.IMPULSE, f"open-loop toss: {p.open_loop_accel} m/s^2 for "
+                                         f"{run.open_loop_time:.4f} s to release at {v:.4f} m/s")
+        else:
+            self._go(m.t, Phase.IMPULSE, f"toss from y_o = {m.y:.4f} m to y'_d = {run.y_catch:.4f} m, "
+                                         f"E'_d = {e_goal:.5f} J")
+        return self._impulse(run, m)
+
+    def _held_command(self, a: float, m: Measurement, run: _Run) -> Command:
+        a = max(-self.p.max_accel, min(self.p.max_accel, a))
+        return Command(accel=a, normal_force=self.hold_force(a), friction_force=self.p.mass * (G + a),
+                       phase=self._phase, clipped=False, energy=run.toss.held_energy(m.gripper_velocity),
+                       goal_energy=run.toss.goal_energy, reason=self._reason)
+
+    def _impulse(self, run: _Run, m: Measurement) -> Command:
+        elapsed = m.t - self._phase_since
+        if self.options.open_loop_toss:
+            left = run.open_loop_time - elapsed
+            if left <= _TIME_SLACK:
+                self._go(m.t, Phase.RELEASE_BRAKE, "open-loop toss time elapsed: release")
+                return self._release(run, m)
+            # the last period gets the fraction of the acceleration that ends the toss on time
+            frac = min(1.0, left / self.p.control_period)
+            return self._held_command(self.p.open_loop_accel * frac, m, run)
+        if elapsed >= self.p.impulse_duration - _TIME_SLACK:
+            self._go(m.t, Phase.ENERGY_PUMPING, f"impulse of {self.p.impulse_duration} s done")
+            return self._pump(run, m)
+        return self._held_command(run.toss.accel(elapsed, m.gripper_velocity), m, run)
+
+    def _pump(self, run: _Run, m: Measurement) -> Command:
+        if run.toss.reached(m.gripper_velocity):
+            self._go(m.t, Phase.RELEASE_BRAKE, f"E reached E'_d within {self.p.release_tolerance:g} of the gap "
+                                               f"at y_w_dot = {m.gripper_velocity:.4f} m/s: release")
+            return self._release(run, m)
+        if m.t - run.t_start > self.p.max_toss_time:
+            self._finish(m.t, Phase.ABORT, f"energy pumping did not reach E'_d in energy.max_duration "
+                                           f"{self.p.max_toss_time} s")
+            return self.safe_hold_command(m)
+        a = run.toss.accel(math.inf, m.gripper_velocity)
+        return self._held_command(a, m, run)
+
+    def _flight_command(self, run: _Run, m: Measurement) -> Command:
+        a = self._brake_accel(m.gripper_velocity)
+        f_n = self.p.f_min / self.p.nu
+        f = friction_force(f_n, m.y_dot, net_tangential_force(self.p.mass, a), self.p.mu, self.p.nu,
+                           self.p.epsilon)
+        return Command(accel=a, normal_force=f_n, friction_force=f, phase=self._phase, clipped=False,
+                       energy=self._energy_of(m), goal_energy=run.toss.goal_energy, reason=self._reason)
+
+    def _release(self, run: _Run, m: Measurement) -> Command:
+        if math.isnan(run.t_release):
+            run.t_release = m.t
+        caught = self._catch_check(run, m)
+        if caught:
+            return caught
+        if self._phase == Phase.RELEASE_BRAKE and abs(m.gripper_velocity) <= REST_SPEED:
+            self._go(m.t, Phase.FREE_FLIGHT, "gripper at rest after braking")
+        return self._flight_command(run, m)
+
+    def _flight(self, run: _Run, m: Measurement) -> Command:
+        return self._catch_check(run, m) or self._flight_command(run, m)
+
+    def _catch_check(self, run: _Run, m: Measurement) -> Command | None:
+        p = self.p
+        new_sample = m.object_valid and m.object_stamp > run.t_release
+        reason = ""
+        if new_sample:
+            if m.y_dot > p.catch_arm_velocity:
+                run.catch_armed = True
+            if run.catch_armed:
+                if self.options.one_sided_catch and m.y_dot <= p.epsilon:
+                    reason = f"apex: y_dot = {m.y_dot:.4f} m/s <= epsilon at y = {m.y:.4f} m"
+                elif not self.options.one_sided_catch and abs(m.y_dot) <= p.epsilon:
+                    reason = f"|y_dot| = {abs(m.y_dot):.4f} m/s <= epsilon at y = {m.y:.4f} m"
+            if not reason and m.y >= p.length - p.end_margin:
+                reason = f"bar near its bottom end in the jaws (y = {m.y:.4f} m): catch now"
+        if not reason and m.t - run.t_release > p.max_flight_time:
+            reason = f"no apex within catch.max_flight_time {p.max_flight_time} s: catch now"
+        if not reason:
+            return None
+        self._go(m.t, Phase.CATCH, reason)
+        return self._catch(run, m)
+
+    def _catch(self, run: _Run, m: Measurement) -> Command:
+        if m.t - self._phase_since >= self.p.clamp_duration - _TIME_SLACK:
+            self._go(m.t, Phase.SLIDE, f"catch clamp held {self.p.clamp_duration} s at y = {m.y:.4f} m: cLQR slide")
+            return self._slide(run, m)
+        a = self._brake_accel(m.gripper_velocity)
+        f_n = max(self.p.catch_force, self.hold_force(a))
+        return Command(accel=a, normal_force=min(f_n, self.p.max_normal_force),
+                       friction_force=self.p.mass * (G + a), phase=self._phase, clipped=False,
+                       energy=self._energy_of(m), goal_energy=self._goal_energy(), reason=self._reason)
+
+    def _slide(self, run: _Run, m: Measurement) -> Command:
+        p = self.p
+        lo = min(p.end_margin, 0.5 * run.y_goal)
+        hi = p.length - min(p.end_margin, 0.5 * (p.length - run.y_goal))
+        if not lo <= m.y <= hi:
+            self._finish(m.t, Phase.ABORT, f"bar about to leave the jaws: y = {m.y:.4f} m outside "
+                                           f"[{lo:.4f}, {hi:.4f}] m")
+            return self.safe_hold_command(m)
+        f, clipped = run.clqr.force(m.y, m.y_dot)
+        f_n = run.clqr.normal_force(f, m.y_dot)
+        a = self._brake_accel(m.gripper_velocity)
+        if self.options.terminal_hold:
+            done = self._settle_check(run, m)
+            if done:
+                return done
+        return Command(accel=a, normal_force=f_n, friction_force=f, phase=self._phase, clipped=clipped,
+                       energy=self._energy_of(m), goal_energy=self._goal_energy(), reason=self._reason)
+
+    def _settle_check(self, run: _Run, m: Measurement) -> Command | None:
+        p = self.p
+        if abs(m.y_dot) <= p.epsilon:
+            if math.isnan(run.rest_since):
+                run.rest_since = m.t
+        else:
+            run.rest_since = math.nan
+        error = m.y - run.y_goal
+        if not math.isnan(run.rest_since) and abs(error) <= p.hold_tolerance:
+            self._go(m.t, Phase.HOLD, f"in the band at y = {m.y:.4f} m, error {error * 1e3:+.2f} mm <= "
+                                      f"supervision.hold_tolerance: firm static hold")
+            return self._hold(run, m)
+        if not math.isnan(run.rest_since) and m.t - run.rest_since >= p.settle_time - _TIME_SLACK:
+            if abs(error) <= p.goal_tolerance:
+                self._go(m.t, Phase.HOLD, f"at rest for {p.settle_time} s at y = {m.y:.4f} m, error "
+                                          f"{error * 1e3:+.2f} mm: firm static hold")
+                return self._hold(run, m)
+            if error < 0.0:   # below the goal: the semi-active joint cannot lift the bar back
+                self._finish(m.t, Phase.ABORT, f"came to rest below the goal at y = {m.y:.4f} m (error "
+                                               f"{error * 1e3:+.2f} mm): the slide cannot raise the bar")
+                return self.safe_hold_command(m)
+        if m.t - self._phase_since > p.slide_timeout:
+            self._finish(m.t, Phase.ABORT, f"slide did not settle within supervision.slide_timeout "
+                                           f"{p.slide_timeout} s (y = {m.y:.4f} m)")
+            return self.safe_hold_command(m)
+        return None
+
+    def _hold(self, run: _Run, m: Measurement) -> Command:
+        error = m.y - run.y_goal
+        if abs(error) > self.p.goal_tolerance:
+            self._finish(m.t, Phase.ABORT, f"bar moved during the hold to y = {m.y:.4f} m (error "
+                                           f"{error * 1e3:+.2f} mm)")
+            return self.safe_hold_command(m)
+        if m.t - self._phase_since >= self.p.hold_time - _TIME_SLACK:
+            self._finish(m.t, Phase.DONE, f"regrasp done at y = {m.y:.4f} m, error {error * 1e3:+.2f} mm")
+        return self.safe_hold_command(m)
+
+    # ---- helpers ---------------------------------------------------------------------------------
+    def _input_fault(self, m: Measurement) -> str:
+        if not (math.isfinite(m.t) and math.isfinite(m.gripper_height) and math.isfinite(m.gripper_velocity)):
+            return (f"non-finite gripper input: t={m.t!r}, height={m.gripper_height!r}, "
+                    f"velocity={m.gripper_velocity!r}")
+        if m.t < self._last_t:
+            return f"time went backwards: t = {m.t} s after {self._last_t} s"
+        if m.object_valid:
+            if not (math.isfinite(m.y) and math.isfinite(m.y_dot) and math.isfinite(m.object_stamp)):
+                return f"non-finite object state marked valid: y={m.y!r}, y_dot={m.y_dot!r}, stamp={m.object_stamp!r}"
+            if m.object_stamp < self._last_stamp:
+                return f"object state out of order: stamp {m.object_stamp} s after {self._last_stamp} s"
+            if m.object_stamp > m.t + 1e-6:
+                return f"object state from the future: stamp {m.object_stamp} s > t {m.t} s"
+        return ""
+
+    def _energy_of(self, m: Measurement | None) -> float:
+        if m is None or not (math.isfinite(m.y) and math.isfinite(m.y_dot)):
+            return math.nan
+        return energy(self.p.mass, m.y, m.gripper_velocity + m.y_dot)
+
+    def _goal_energy(self) -> float:
+        run = self._run
+        if run is None:
+            return math.nan
+        if self._phase in (Phase.SLIDE, Phase.HOLD, Phase.DONE) or run.toss is None:
+            return goal_energy(self.p.mass, run.y_goal, 0.0)
+        return run.toss.goal_energy
+
+    def _go(self, t: float, target: Phase, reason: str) -> None:
+        self.transitions.append(Transition(t=t, source=self._phase, target=target, reason=reason))
+        self._phase = target
+        self._phase_since = t
+        self._reason = reason
+
+    def _finish(self, t: float, target: Phase, reason: str) -> None:
+        self._go(t, target, reason)
+        y = self._last_m.y if self._last_m is not None else math.nan
+        self._outcome = Outcome(success=target == Phase.DONE, phase=target, reason=reason, t=t, y=y)
+        self._abort_request = None
+
+
+_HANDLERS = {
+    Phase.IMPULSE: RegraspController._impulse,
+    Phase.ENERGY_PUMPING: RegraspController._pump,
+    Phase.RELEASE_BRAKE: RegraspController._release,
+    Phase.FREE_FLIGHT: RegraspController._flight,
+    Phase.CATCH: RegraspController._catch,
+    Phase.SLIDE: RegraspController._slide,
+    Phase.HOLD: RegraspController._hold,
+}
+
+
+def replace_options(options: ControllerOptions, **changes) -> ControllerOptions:
+    return dataclasses.replace(options, **changes)
+
+
+__all__ = ["Phase", "Measurement", "Command", "Transition", "Outcome", "ControllerOptions", "PRESETS",
+           "controller_options", "ControllerParams", "RegraspController", "replace_options"]
