@@ -180,8 +180,8 @@ def test_hsv_range_wraps_red_and_refuses_bad_bounds():
 def test_geometry_refuses_bad_values():
     with pytest.raises(ValueError, match="bar_length"):
         BarMarkerGeometry(bar_length=0.0, marker_inset=0.01, marker_length=0.02)
-    with pytest.raises(ValueError, match="marker_inset"):
-        BarMarkerGeometry(bar_length=0.4, marker_inset=0.005, marker_length=0.02)
+    with pytest.raises(ValueError, match="marker_length"):
+        BarMarkerGeometry(bar_length=0.4, marker_inset=0.0, marker_length=0.0)
     with pytest.raises(ValueError, match="marker_inset"):
         BarMarkerGeometry(bar_length=0.4, marker_inset=0.25, marker_length=0.02)
 

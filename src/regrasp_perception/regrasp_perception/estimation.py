@@ -44,7 +44,7 @@ class BarMarkerGeometry:
     """Where the markers are on the bar, metres along its axis."""
 
     bar_length: float          # L
-    marker_inset: float        # from a bar end to the centre of its marker
+    marker_inset: float        # from a bar end to the centre of its marker (0: centred on the end)
     marker_length: float       # extent of an end marker along the bar
     jaw_marker_offset: float = 0.0  # added to y: the jaw marker's constant offset from the contact
     jaw_occlusion_length: float = 0.0  # extent along the bar that the jaws hide around the contact
@@ -53,9 +53,10 @@ class BarMarkerGeometry:
         L, i, m = self.bar_length, self.marker_inset, self.marker_length
         if not (math.isfinite(L) and L > 0.0):
             raise ValueError(f"bar_length must be > 0 m, got {L!r}")
-        if not (m > 0.0 and 0.0 <= i - m / 2.0 + 1e-12 and i < L / 2.0):
+        if not (m > 0.0 and 0.0 <= i < L / 2.0):
+            # inset 0 with a marker sticking out of the end (the simulator's end spheres) is fine.
             raise ValueError(f"marker_inset = {i!r} m and marker_length = {m!r} m must satisfy "
-                             f"m > 0, inset >= m/2 (marker on the bar) and inset < L/2 = {L / 2.0} m")
+                             f"m > 0 and 0 <= inset < L/2 = {L / 2.0} m")
         if not (0.0 <= self.jaw_occlusion_length < L):
             raise ValueError(f"jaw_occlusion_length must be in [0, L = {L}) m, got {self.jaw_occlusion_length!r}")
         if not math.isfinite(self.jaw_marker_offset):

@@ -17,10 +17,10 @@ class Tracker:
                             unit="m/s", lo=0.0, lo_open=True, hi=100.0, default=10.0)
     marker_length: float = spec("Extent of each end marker along the bar", unit="m", lo=0.0, lo_open=True,
                                 hi=1.0, default=0.02)
-    marker_inset: float = spec("Distance from a bar end to the centre of its marker", unit="m", lo=0.0,
-                               hi=1.0, default=0.01)
+    marker_inset: float = spec("Distance from a bar end to the centre of its marker (0: centred on the end)",
+                               unit="m", lo=0.0, hi=1.0, default=0.0)
     jaw_occlusion_length: float = spec("Extent along the bar that the jaws hide around the contact", unit="m",
-                                       lo=0.0, hi=1.0, default=0.03)
+                                       lo=0.0, hi=1.0, default=0.0)
     jaw_marker_offset: float = spec("Added to y: the jaw marker's constant offset from the contact point "
                                     "along the bar", unit="m", lo=-1.0, hi=1.0, default=0.0)
     scale_memory: float = spec("How long the pixel scale of the last frame with both end markers may "
@@ -60,9 +60,6 @@ class Tracker:
         x0, y0, x1, y1 = self.search_region
         if not (x0 < x1 and y0 < y1):
             raise ConfigError(f"tracker.search_region = {self.search_region} must have x_min < x_max and y_min < y_max")
-        if self.marker_inset < self.marker_length / 2:
-            raise ConfigError(f"tracker.marker_inset = {self.marker_inset} m is below half of tracker.marker_length "
-                              f"= {self.marker_length} m: the marker would stick out of the bar")
         L = cfg.bar.length if cfg is not None and getattr(cfg, "bar", None) is not None else None
         if L is not None and self.marker_inset >= L / 2:
             raise ConfigError(f"tracker.marker_inset = {self.marker_inset} m must be below bar.length / 2 = {L / 2} m")
