@@ -19,7 +19,8 @@ from regrasp_perception.tracker_node import TrackerNode
 L = 0.4
 SCENE = SyntheticScene(angle=math.pi / 2 + 0.1)
 PARAMS = [Parameter("bar.length", value=L), Parameter("bar.mass", value=0.156),
-          Parameter("bar.radius", value=0.01), Parameter("tracker.publish_debug_image", value=True)]
+          Parameter("bar.radius", value=0.01), Parameter("tracker.marker_inset", value=0.01),
+          Parameter("tracker.publish_debug_image", value=True)]
 
 
 def scene_at(y: float) -> np.ndarray:
