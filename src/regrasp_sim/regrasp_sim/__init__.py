@@ -1,0 +1,1 @@
+"""The PyBullet plant and its ROS face (see docs/sim.md)."""
