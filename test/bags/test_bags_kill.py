@@ -79,3 +79,20 @@ def test_killed_recorder_leaves_readable_bag(ros_context, tmp_path, sig, storage
     assert len(ys) >= BEFORE_KILL
     assert ys == [float(i) for i in range(len(ys))]
     assert len(ys) <= sent
+
+
+def test_sigkilled_recorder_bag_is_refused_clearly_and_recovers(ros_context, tmp_path):
+    from regrasp_bringup.bags import BagError, open_bag, recover_bag
+    bag = tmp_path / "bag"
+    rc, out, sent = _run_and_kill(ros_context, bag, signal.SIGKILL, "mcap")
+    assert rc == -signal.SIGKILL
+    assert not (bag / "metadata.yaml").exists()
+    with pytest.raises(BagError, match=r"bag '.*bag' has no metadata.yaml.*never closed"):
+        open_bag(bag)
+    fixed, counts = recover_bag(bag)
+    with open_bag(fixed) as b:
+        ys = [b.deserialize(m).y for m in b.messages()]
+    # Flushed every 0.1 s and killed 0.5 s after the first BEFORE_KILL messages: all of them kept.
+    assert counts == {topics.OBJECT_STATE: len(ys)}
+    assert len(ys) >= BEFORE_KILL
+    assert ys == [float(i) for i in range(len(ys))]

@@ -6,6 +6,7 @@ from regrasp_bringup.bags.errors import BagError
 from regrasp_bringup.bags.typestore import regrasp_typestore, interface_msg_files
 from regrasp_bringup.bags.writer import BagWriter, STORAGES
 from regrasp_bringup.bags.reader import BagReader, BagMessage, TopicInfo, open_bag, bag_info
+from regrasp_bringup.bags.recover import recover_bag
 
 __all__ = ["BagError", "regrasp_typestore", "interface_msg_files", "BagWriter", "STORAGES",
-           "BagReader", "BagMessage", "TopicInfo", "open_bag", "bag_info"]
+           "BagReader", "BagMessage", "TopicInfo", "open_bag", "bag_info", "recover_bag"]

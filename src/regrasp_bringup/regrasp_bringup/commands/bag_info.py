@@ -1,4 +1,8 @@
-"""`regrasp bag-info BAG [--json]`: topics, types, counts and duration of a bag."""
+"""`regrasp bag-info BAG [--json] [--recover [--out DST]]`: topics, types, counts, duration of a bag.
+
+--recover rebuilds a bag that was never closed (recorder killed with SIGKILL) into DST
+(default BAG_recovered) and shows the rebuilt bag.
+"""
 from __future__ import annotations
 
 import json
@@ -7,6 +11,9 @@ import json
 def add_arguments(parser) -> None:
     parser.add_argument("bag", help="bag directory (or a bare .mcap / .db3 file)")
     parser.add_argument("--json", action="store_true", help="print the information as JSON")
+    parser.add_argument("--recover", action="store_true",
+                        help="rebuild a bag that was never closed (no metadata.yaml) into a new bag")
+    parser.add_argument("--out", help="with --recover: the new bag's directory (default BAG_recovered)")
 
 
 def format_info(info: dict) -> str:
@@ -27,7 +34,14 @@ def format_info(info: dict) -> str:
 
 
 def run(args) -> int:
-    from regrasp_bringup.bags import bag_info
-    info = bag_info(args.bag)  # BagError (bad input, exit 2) names the bag and the problem
+    from regrasp_bringup.bags import bag_info, recover_bag
+    bag = args.bag
+    if args.recover:
+        bag, counts = recover_bag(args.bag, args.out)
+        print(f"recovered {sum(counts.values())} messages into {bag}")
+    elif args.out:
+        from regrasp_bringup.bags import BagError
+        raise BagError("--out is only used with --recover")
+    info = bag_info(bag)  # BagError (bad input, exit 2) names the bag and the problem
     print(json.dumps(info, indent=2) if args.json else format_info(info))
     return 0
