@@ -50,7 +50,9 @@ def test_graph_builds_what_exists_from_the_config(ros_context):
         arm = graph.nodes["arm_controller"]
         assert arm.get_parameter("arm").value == "iiwa" and arm.kin.n == 7
         gd = graph.nodes["gripper_driver"]
-        assert gd.get_parameter("torque_limit").value == 1.5
+        assert gd.get_parameter("torque_limit").value == 1.5     # the override wins
+        from regrasp_bringup.graph import jaw_parameters
+        assert gd.get_parameter("lever_arm").value == jaw_parameters(SIM_CONFIG)["lever_arm"]
         assert gd.get_parameter("use_sim_time").value is False
     finally:
         graph.shutdown()

@@ -82,13 +82,30 @@ def arm_of(config_path: str | Path, arm: str | None) -> str:
     return arm
 
 
-def node_parameters(name: str, arm: str, overrides: Mapping[str, Mapping[str, Any]] | None) -> dict[str, Any]:
-    """The parameters set on top of the config file for one node (sim time, arm, overrides)."""
+# gripper_driver parameter <- the simulator's jaw key (regrasp_common.sections.sim.Sim): the driver
+# must turn f_N into the torque that the (simulated) jaw turns back into the same pad force.
+JAW_KEYS = {"lever_arm": "jaw_lever_arm", "torque_limit": "jaw_torque_limit"}
+
+
+def jaw_parameters(config_path: str | Path | None) -> dict[str, float]:
+    """The gripper driver's jaw geometry from the config's `sim` section (or the section's defaults)."""
+    import dataclasses
+    from regrasp_common.sections.sim import Sim
+    sim = (read_yaml(config_path).get("sim") or {}) if config_path else {}
+    defaults = {f.name: f.default for f in dataclasses.fields(Sim)}
+    return {ours: float(sim.get(key, defaults[key])) for ours, key in JAW_KEYS.items()}
+
+
+def node_parameters(name: str, arm: str, overrides: Mapping[str, Mapping[str, Any]] | None,
+                    config_path: str | Path | None = None) -> dict[str, Any]:
+    """The parameters set on top of the config file for one node (sim time, arm, jaws, overrides)."""
     params: dict[str, Any] = {"use_sim_time": True}
     if name == "sim":
         params["sim.arm"] = arm
     if name == "arm_controller":
         params["arm"] = arm
+    if name == "gripper_driver":
+        params.update(jaw_parameters(config_path))
     for key in (ALL_NODES, name):
         params.update(dict((overrides or {}).get(key, {})))
     return params
@@ -206,7 +223,7 @@ def build_graph(config_path: str | Path, arm: str | None = "planar3",
                 log.warning("bringup: node '%s' (%s) does not exist yet: skipped", spec.name, spec.module)
                 skipped.append(spec.name)
                 continue
-            params = [Parameter(k, value=v) for k, v in node_parameters(spec.name, arm, overrides).items()]
+            params = [Parameter(k, value=v) for k, v in node_parameters(spec.name, arm, overrides, cfg).items()]
             node = cls(context=context, cli_args=["--ros-args", "--params-file", str(cfg)],
                        parameter_overrides=params)
             built[spec.name] = node

@@ -122,7 +122,8 @@ class Launcher:
         atexit.register(self.stop)
 
     def commands(self) -> dict[str, list[str]]:
-        return {n: node_command(n, self.config, node_parameters(n, self.arm, self.overrides), self.python)
+        return {n: node_command(n, self.config, node_parameters(n, self.arm, self.overrides, self.config),
+                                 self.python)
                 for n in self.names}
 
     def start(self) -> list[NodeProcess]:
