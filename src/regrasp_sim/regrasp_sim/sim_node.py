@@ -1,0 +1,226 @@
+"""The simulator node: the plant behind the same topics as the arm, gripper and camera drivers.
+
+Publishes /clock, /joint_states, /camera/image_raw + /camera/camera_info (every camera period, after
+camera.latency) and /sim/ground_truth (evaluation only); takes /arm_controller/commands and
+/gripper_controller/commands (std_msgs/Float64MultiArray, forward-command convention) and serves
+/sim/reset. Lockstep (sim.lockstep): one control period is stepped once a new message arrived on
+both command topics since the last step, or sim.lockstep_timeout of wall time passed. Free-running:
+sim.real_time_factor. All physics lives in regrasp_sim.scene.
+"""
+from __future__ import annotations
+
+import array
+import math
+import time
+import types
+from collections import deque
+
+from builtin_interfaces.msg import Time
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import CameraInfo, Image, JointState
+from std_msgs.msg import Float64MultiArray
+
+from regrasp_common import qos, topics
+from regrasp_common.node_main import run_node
+from regrasp_common.params import declare_section
+from regrasp_interfaces.msg import BarGroundTruth
+from regrasp_interfaces.srv import ResetSim
+from regrasp_sim.scene import CommandError, Scene
+
+CAMERA_FRAME = "camera_optical_frame"
+FREE_RUN_TICK = 0.002        # s of wall time between free-running catch-up steps
+FREE_RUN_MAX_BATCH = 200     # periods stepped at most per tick (no spiral when the host is slow)
+
+
+def _stamp(t: float) -> Time:
+    sec = math.floor(t)
+    return Time(sec=int(sec), nanosec=min(int(round((t - sec) * 1e9)), 999_999_999))
+
+
+class SimNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("sim", **kwargs)
+        bar = declare_section(self, "bar")
+        friction = declare_section(self, "friction")
+        self.sim = declare_section(self, "sim")
+        self.camera = declare_section(self, "camera")
+        cross = types.SimpleNamespace(bar=bar, sim=self.sim)
+        self.sim.check(cross)
+        self.camera.check(cross)
+        self.scene = Scene(bar, friction, self.sim, self.camera)
+        self.camera_every = int(round(1.0 / self.camera.rate / self.sim.control_period))
+
+        self.pub_clock = self.create_publisher(ClockMsg, topics.CLOCK, qos.CONTROL)
+        self.pub_joints = self.create_publisher(JointState, topics.JOINT_STATES, qos.CONTROL)
+        self.pub_truth = self.create_publisher(BarGroundTruth, topics.GROUND_TRUTH, qos.CONTROL)
+        self.pub_image = self.create_publisher(Image, topics.CAMERA_IMAGE, qos.SENSOR_PUBLISHER)
+        self.pub_info = self.create_publisher(CameraInfo, topics.CAMERA_INFO, qos.SENSOR_PUBLISHER)
+        self.create_subscription(Float64MultiArray, topics.ARM_COMMANDS, self._on_arm, qos.CONTROL)
+        self.create_subscription(Float64MultiArray, topics.GRIPPER_COMMANDS, self._on_gripper, qos.CONTROL)
+        self.create_service(ResetSim, topics.SIM_RESET, self._on_reset)
+
+        # Sim time stays monotonic across resets (a reset restarts the scene's own clock at 0).
+        self._time_base = 0.0
+        self._periods = 0
+        self._pending_images: deque = deque()
+        self._arm_new = self._gripper_new = False
+        self._wall = Clock(clock_type=ClockType.STEADY_TIME)   # not sim time: it is stalled here
+        self._last_step_wall = time.monotonic()
+        if self.sim.lockstep:
+            self.create_timer(min(self.sim.lockstep_timeout / 4.0, 0.05), self._on_lockstep_timer,
+                              clock=self._wall)
+        else:
+            self._free_start_wall = time.monotonic()
+            self._free_start_sim = 0.0
+            self.create_timer(FREE_RUN_TICK, self._on_free_run_timer, clock=self._wall)
+        self._publish_state()
+        self.get_logger().info(
+            f"sim: arm {self.sim.arm} ({self.sim.arm_command_interface}), bar L={bar.length} m, "
+            f"{'lockstep' if self.sim.lockstep else f'free-running x{self.sim.real_time_factor}'}, "
+            f"control period {self.sim.control_period} s, camera "
+            f"{self.camera.width}x{self.camera.height} every {self.camera_every} periods"
+            f"{'' if self.camera.enabled else ' (disabled)'}")
+
+    # -- time ----------------------------------------------------------------------------------
+    @property
+    def sim_time(self) -> float:
+        return self._time_base + self.scene.time
+
+    # -- commands ------------------------------------------------------------------------------
+    def _on_arm(self, msg: Float64MultiArray) -> None:
+        try:
+            self.scene.set_arm_command(msg.data)
+        except CommandError as exc:
+            self.get_logger().error(f"{topics.ARM_COMMANDS} rejected, last good command stands: {exc}")
+        self._arm_new = True
+        self._maybe_lockstep()
+
+    def _on_gripper(self, msg: Float64MultiArray) -> None:
+        try:
+            self.scene.set_jaw_torques(msg.data)
+        except CommandError as exc:
+            self.get_logger().error(f"{topics.GRIPPER_COMMANDS} rejected, last good command stands: {exc}")
+        self._gripper_new = True
+        self._maybe_lockstep()
+
+    def _maybe_lockstep(self) -> None:
+        if self.sim.lockstep and self._arm_new and self._gripper_new:
+            self.step()
+
+    def _on_lockstep_timer(self) -> None:
+        if time.monotonic() - self._last_step_wall >= self.sim.lockstep_timeout:
+            self.get_logger().warning(
+                f"lockstep: no commands on both topics for {self.sim.lockstep_timeout} s; stepping "
+                f"(arm {'ok' if self._arm_new else 'missing'}, gripper "
+                f"{'ok' if self._gripper_new else 'missing'})", throttle_duration_sec=5.0)
+            self.step()
+
+    def _on_free_run_timer(self) -> None:
+        rtf = self.sim.real_time_factor
+        if rtf <= 0.0:
+            n = FREE_RUN_MAX_BATCH
+        else:
+            target = self._free_start_sim + (time.monotonic() - self._free_start_wall) * rtf
+            n = min(int((target - self.sim_time) / self.sim.control_period), FREE_RUN_MAX_BATCH)
+        for _ in range(max(n, 0)):
+            self.step()
+
+    # -- stepping ------------------------------------------------------------------------------
+    def step(self) -> None:
+        """Step one control period, then publish what the drivers would (watchdog inside the scene)."""
+        self._arm_new = self._gripper_new = False
+        self.scene.step_period()
+        self._periods += 1
+        self._last_step_wall = time.monotonic()
+        self._publish_state()
+
+    def _publish_state(self) -> None:
+        t = self.sim_time
+        stamp = _stamp(t)
+        self.pub_clock.publish(ClockMsg(clock=stamp))
+        js = self.scene.joint_state()
+        msg = JointState()
+        msg.header.stamp = stamp
+        msg.name = js.names
+        msg.position, msg.velocity, msg.effort = js.position, js.velocity, js.effort
+        self.pub_joints.publish(msg)
+        self.pub_truth.publish(self._truth_msg(stamp))
+        if self.camera.enabled and self._periods % self.camera_every == 0:
+            self._pending_images.append((t + self.camera.latency, stamp, self.scene.render()))
+        while self._pending_images and self._pending_images[0][0] <= t + 1e-9:
+            _, img_stamp, frame = self._pending_images.popleft()
+            self._publish_image(img_stamp, frame.image)
+
+    def _truth_msg(self, stamp: Time) -> BarGroundTruth:
+        gt = self.scene.ground_truth()
+        msg = BarGroundTruth()
+        msg.header.stamp = stamp
+        msg.header.frame_id = "world"
+        msg.y, msg.y_dot = gt.y, gt.y_dot
+        msg.gripper_height, msg.gripper_velocity = gt.gripper_height, gt.gripper_velocity
+        p, q = gt.bar_position, gt.bar_orientation
+        msg.bar_pose.position.x, msg.bar_pose.position.y, msg.bar_pose.position.z = map(float, p)
+        (msg.bar_pose.orientation.x, msg.bar_pose.orientation.y, msg.bar_pose.orientation.z,
+         msg.bar_pose.orientation.w) = map(float, q)
+        msg.in_jaws = gt.in_jaws
+        return msg
+
+    def camera_info(self, stamp: Time) -> CameraInfo:
+        cam = self.scene.cam
+        info = CameraInfo()
+        info.header.stamp = stamp
+        info.header.frame_id = CAMERA_FRAME
+        info.width, info.height = cam.width, cam.height
+        info.distortion_model = "plumb_bob"
+        info.d = [0.0] * 5
+        info.k = cam.K
+        info.r = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+        info.p = cam.P
+        return info
+
+    def _publish_image(self, stamp: Time, image) -> None:
+        msg = Image()
+        msg.header.stamp = stamp
+        msg.header.frame_id = CAMERA_FRAME
+        msg.height, msg.width = image.shape[0], image.shape[1]
+        msg.encoding = "rgb8"
+        msg.is_bigendian = 0
+        msg.step = image.shape[1] * 3
+        msg.data = array.array("B", image.tobytes())   # buffer copy: per-element fill costs ~13 ms
+        self.pub_image.publish(msg)
+        self.pub_info.publish(self.camera_info(stamp))
+
+    # -- reset ---------------------------------------------------------------------------------
+    def _on_reset(self, request: ResetSim.Request, response: ResetSim.Response) -> ResetSim.Response:
+        try:
+            base = self.sim_time + self.sim.control_period
+            self.scene.reset(request.y)
+        except ValueError as exc:
+            response.success, response.message = False, str(exc)
+            self.get_logger().error(f"reset refused: {exc}")
+            return response
+        self._time_base = base
+        self._periods = 0
+        self._pending_images.clear()
+        self._arm_new = self._gripper_new = False
+        self._last_step_wall = time.monotonic()
+        if not self.sim.lockstep:
+            self._free_start_wall, self._free_start_sim = time.monotonic(), self.sim_time
+        self._publish_state()
+        response.success = True
+        response.message = f"bar at y = {request.y} m in the closed jaws, arm at its start pose"
+        self.get_logger().info(response.message)
+        return response
+
+    def close(self) -> None:
+        self.scene.close()
+
+
+def main(args=None) -> int:
+    return run_node(lambda: SimNode(), args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

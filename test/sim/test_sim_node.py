@@ -1,0 +1,166 @@
+"""The sim node's ROS face: lockstep repeatability, camera stream, command checks, reset service."""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import CameraInfo, Image, JointState
+from std_msgs.msg import Float64MultiArray
+
+from regrasp_common import qos, topics
+from regrasp_interfaces.msg import BarGroundTruth
+from regrasp_interfaces.srv import ResetSim
+from regrasp_sim.sim_node import SimNode
+
+pytestmark = pytest.mark.ros
+
+PARAMS = {"bar.length": 0.4, "bar.mass": 0.156, "bar.radius": 0.01, "friction.mu": 0.85,
+          "friction.nu": 0.8, "friction.epsilon": 0.005}
+
+
+def _sim(ctx, **extra):
+    overrides = [Parameter(k, value=v) for k, v in {**PARAMS, **extra}.items()]
+    return SimNode(context=ctx, parameter_overrides=overrides)
+
+
+class Driver(Node):
+    """Stands in for the controllers: answers every /joint_states with both commands."""
+
+    def __init__(self, ctx, jaw_torque, arm_cmd=(0.0, 0.0, 0.0), arm_len=3):
+        super().__init__("fake_controllers", context=ctx)
+        self.jaw_torque, self.arm_cmd, self.arm_len = jaw_torque, list(arm_cmd), arm_len
+        self.pub_arm = self.create_publisher(Float64MultiArray, topics.ARM_COMMANDS, qos.CONTROL)
+        self.pub_grip = self.create_publisher(Float64MultiArray, topics.GRIPPER_COMMANDS, qos.CONTROL)
+        self.truth, self.images, self.infos, self.joints = [], [], [], []
+        self.create_subscription(JointState, topics.JOINT_STATES, self._on_joints, qos.CONTROL)
+        self.create_subscription(BarGroundTruth, topics.GROUND_TRUTH, self.truth.append, qos.CONTROL)
+        self.create_subscription(Image, topics.CAMERA_IMAGE, self.images.append, qos.SENSOR_DATA)
+        self.create_subscription(CameraInfo, topics.CAMERA_INFO, self.infos.append, qos.SENSOR_DATA)
+        self.active = True
+
+    def _on_joints(self, msg):
+        self.joints.append(msg)
+        if not self.active:
+            return
+        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        tau = self.jaw_torque(t)
+        self.pub_arm.publish(Float64MultiArray(data=self.arm_cmd))
+        self.pub_grip.publish(Float64MultiArray(data=[tau, tau]))
+
+
+def _wait_matched(ex, sim, driver, timeout=10.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if (sim.pub_joints.get_subscription_count() and driver.pub_arm.get_subscription_count()
+                and driver.pub_grip.get_subscription_count()):
+            return
+        ex.spin_once(timeout_sec=0.01)
+    raise AssertionError("publishers and subscriptions did not match")
+
+
+def _run(ctx, periods, jaw_torque, **extra):
+    sim = _sim(ctx, **extra)
+    driver = Driver(ctx, jaw_torque)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(sim)
+    ex.add_node(driver)
+    try:
+        _wait_matched(ex, sim, driver)
+        sim.step()   # first state after matching (the one at start was published to nobody)
+        end = time.monotonic() + 60.0
+        while sim._periods < periods and time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.05)
+        for _ in range(20):
+            ex.spin_once(timeout_sec=0.005)
+        return sim, driver, ex
+    except Exception:
+        sim.close()
+        raise
+
+
+def _slide_torque(t):
+    # Clamp, then a weak clamp: the bar slides; the trace depends on every step.
+    return 0.5 if t < 0.05 else 0.02
+
+
+def _trace(ctx, seed):
+    sim, driver, ex = _run(ctx, 300, _slide_torque, **{"sim.seed": seed, "camera.pixel_noise": 2.0})
+    try:
+        truth = [(m.header.stamp.sec, m.header.stamp.nanosec, m.y, m.y_dot, m.gripper_height)
+                 for m in driver.truth]
+        images = [bytes(m.data) for m in driver.images]
+        return truth, images, sim, driver
+    finally:
+        ex.shutdown()
+        sim.close()
+
+
+def test_lockstep_runs_with_the_same_seed_are_identical(ros_context):
+    truth_a, images_a, sim, driver = _trace(ros_context, seed=7)
+    truth_b, images_b, _, _ = _trace(ros_context, seed=7)
+    assert len(truth_a) >= 300 and truth_a[:300] == truth_b[:300]
+    assert truth_a[0][2] > truth_a[299][2] + 0.01, "the weak clamp must let the bar slide down"
+    n = min(len(images_a), len(images_b))
+    assert n >= 55 and images_a[:n] == images_b[:n]
+    # Camera every 5th period of 1 ms: 200 Hz of sim time; intrinsics as rendered.
+    stamps = [m.header.stamp.nanosec * 1e-9 + m.header.stamp.sec for m in driver.images]
+    assert np.allclose(np.diff(stamps), 0.005, atol=1e-6)
+    info = driver.infos[-1]
+    assert (info.width, info.height) == (320, 240) and driver.images[-1].encoding == "rgb8"
+    assert list(info.k) == pytest.approx(sim.scene.cam.K)
+    js = driver.joints[-1]
+    assert list(js.name) == ["shoulder_joint", "elbow_joint", "wrist_pitch_joint",
+                             "jaw_left_joint", "jaw_right_joint"]
+    assert len(js.position) == len(js.velocity) == len(js.effort) == 5
+    assert js.effort[3:] == pytest.approx([0.02, 0.02])
+
+
+def test_bad_command_rejected_last_good_stands_and_reset(ros_context):
+    sim, driver, ex = _run(ros_context, 20, lambda t: 0.3)
+    try:
+        driver.active = False
+        driver.pub_grip.publish(Float64MultiArray(data=[0.1, float("inf")]))
+        driver.pub_arm.publish(Float64MultiArray(data=[1.0, 2.0]))
+        for _ in range(20):
+            ex.spin_once(timeout_sec=0.01)
+        assert sim.scene.joint_state().effort[3:] == [0.3, 0.3]
+        client = driver.create_client(ResetSim, topics.SIM_RESET)
+        assert client.wait_for_service(timeout_sec=5.0)
+        before = sim.sim_time
+        future = client.call_async(ResetSim.Request(y=0.25))
+        ex.spin_until_future_complete(future, timeout_sec=5.0)
+        assert future.result().success, future.result().message
+        assert sim.scene.ground_truth().y == pytest.approx(0.25, abs=1e-6)
+        assert sim.sim_time > before, "sim time stays monotonic across a reset"
+        future = client.call_async(ResetSim.Request(y=-0.1))
+        ex.spin_until_future_complete(future, timeout_sec=5.0)
+        assert not future.result().success and "outside the bar" in future.result().message
+    finally:
+        ex.shutdown()
+        sim.close()
+
+
+def test_lockstep_timeout_steps_without_commands(ros_context):
+    sim = _sim(ros_context, **{"sim.lockstep_timeout": 0.05, "camera.enabled": False})
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(sim)
+    try:
+        end = time.monotonic() + 1.0
+        while time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.01)
+        assert 3 <= sim._periods <= 25
+    finally:
+        ex.shutdown()
+        sim.close()
+
+
+def test_bad_parameters_refused(ros_context):
+    from regrasp_common.config import ConfigError
+    with pytest.raises(ConfigError, match="sim.arm_command_interface"):
+        _sim(ros_context, **{"sim.arm_command_interface": "position"})
+    with pytest.raises(ConfigError, match="camera.rate"):
+        _sim(ros_context, **{"camera.rate": 300.0})
