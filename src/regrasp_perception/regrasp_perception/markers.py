@@ -94,16 +94,25 @@ def region_of_interest(shape: Sequence[int], region: Sequence[float]) -> tuple[i
 def find_blob(mask: np.ndarray, min_area: int, offset: tuple[int, int] = (0, 0)) -> Blob | None:
     """The union of the mask's 8-connected components of at least min_area pixels, or None.
 
-    offset (x0, y0) maps mask pixels back to full-image coordinates.
+    offset (x0, y0) maps mask pixels back to full-image coordinates. The components are
+    labelled inside the bounding box of the mask's pixels only: a marker is small, the image
+    is not, and this keeps the cost per frame low.
     """
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    pts = cv2.findNonZero(mask)
+    if pts is None or len(pts) < min_area:
+        return None
+    bx, by, bw, bh = cv2.boundingRect(pts)
+    crop = mask[by:by + bh, bx:bx + bw]
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(crop, connectivity=8)
     keep = [i for i in range(1, n) if stats[i, cv2.CC_STAT_AREA] >= min_area]
     if not keep:
         return None
     if len(keep) == n - 1:
-        ys, xs = np.nonzero(mask)
+        ys, xs = np.nonzero(crop)
     else:
         ys, xs = np.nonzero(np.isin(labels, keep))
+    xs = xs + bx
+    ys = ys + by
     h, w = mask.shape
     on_border = (xs == 0) | (ys == 0) | (xs == w - 1) | (ys == h - 1)
     return Blob(xs=xs.astype(np.float64) + offset[0], ys=ys.astype(np.float64) + offset[1], on_border=on_border)
