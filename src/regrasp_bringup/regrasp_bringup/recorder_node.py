@@ -22,12 +22,15 @@ from __future__ import annotations
 
 import importlib
 import struct
+import sys
 import time
 from pathlib import Path
 
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from regrasp_bringup.bags import BagError, BagWriter, STORAGES, regrasp_typestore
@@ -132,8 +135,9 @@ class RecorderNode(Node):
             ParameterType.PARAMETER_STRING))
         self.declare_parameter("storage", "mcap", d(
             f"storage plugin: {' or '.join(STORAGES)}", ParameterType.PARAMETER_STRING))
-        self.declare_parameter("topics", [""], d(
-            "topics to record, 'name' or 'name:pkg/msg/Type'; empty: every topic of the graph",
+        # No default: unset means every topic of the graph (rclpy cannot type an empty list).
+        self.declare_parameter("topics", Parameter.Type.STRING_ARRAY, d(
+            "topics to record, 'name' or 'name:pkg/msg/Type'; unset: every topic of the graph",
             ParameterType.PARAMETER_STRING_ARRAY))
         self.declare_parameter("exclude", list(DEFAULT_EXCLUDE), d(
             "topics never recorded when recording the whole graph",
@@ -149,11 +153,17 @@ class RecorderNode(Node):
             ParameterType.PARAMETER_DOUBLE, floating_point_range=rng))
         get = self.get_parameter
         return {"bag_dir": get("bag_dir").value, "storage": get("storage").value,
-                "topics": [t for t in get("topics").value if t],
+                "topics": [t for t in self._optional("topics") or [] if t],
                 "exclude": [t for t in get("exclude").value if t],
                 "stamp_source": get("stamp_source").value,
                 "flush_period_s": get("flush_period_s").value,
                 "discovery_period_s": get("discovery_period_s").value}
+
+    def _optional(self, name: str):
+        try:
+            return self.get_parameter(name).value
+        except ParameterUninitializedException:
+            return None
 
     # --- subscriptions ------------------------------------------------------------------------
     def _publisher_qos(self, topic: str) -> tuple[bool, bool] | None:
@@ -265,8 +275,11 @@ class RecorderNode(Node):
         self._subs.clear()
         self._writer.close()
         total = sum(self._received.values())
-        self.get_logger().info(f"bag {self.bag_dir} closed: {total} messages on "
-                               f"{len(self._received)} topics")
+        text = f"bag {self.bag_dir} closed: {total} messages on {len(self._received)} topics"
+        if self.context.ok():
+            self.get_logger().info(text)
+        else:  # after Ctrl-C / SIGTERM the context is down and /rosout cannot take it
+            print(f"[recorder] {text}", file=sys.stderr, flush=True)
 
     def destroy_node(self):
         self.close()
