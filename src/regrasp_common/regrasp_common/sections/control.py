@@ -105,9 +105,12 @@ class Supervision:
     tracking_timeout: float = spec("Longest time without a valid object state before a safe hold", unit="s", lo=0.0, lo_open=True, hi=10.0)
     goal_tolerance: float = spec("A regrasp succeeds when the bar rests within this distance of y_d", unit="m",
                                  lo=0.0, lo_open=True, hi=0.1, default=0.002)
-    hold_tolerance: float = spec("The slide ends in the firm static hold as soon as the bar is in the band "
-                                 "|y_dot| <= epsilon this close to y_d", unit="m", lo=0.0, hi=0.1, default=0.0002)
-    settle_time: float = spec("Otherwise the slide ends when the bar has been in the band this long (then: "
+    hold_tolerance: float = spec("The slide ends in the firm static hold as soon as the bar is at rest "
+                                 "(rest_speed) this close to y_d", unit="m", lo=0.0, hi=0.1, default=0.0002)
+    rest_speed: float = spec("The slide's terminal rules count the bar at rest while the measured |y_dot| is "
+                             "below this (epsilon for a clean camera; raise it above the noise of y_dot)",
+                             unit="m/s", lo=0.0, lo_open=True, hi=1.0, default=0.005)
+    settle_time: float = spec("Otherwise the slide ends when the bar has been at rest this long (then: "
                               "within goal_tolerance: hold; below the goal: abort)", unit="s",
                               lo=0.0, lo_open=True, hi=5.0, default=0.3)
     hold_time: float = spec("Time of the firm static hold that confirms the result before done", unit="s",

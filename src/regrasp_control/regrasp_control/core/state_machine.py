@@ -103,12 +103,16 @@ class ControllerOptions:
     discrete_lqr: bool = True             # gains for the object-state period (else the continuous ones)
     terminal_hold: bool = True            # end the slide with a firm static hold and DONE
     open_loop_toss: bool = False          # a fixed release velocity from the nominal model, no energy law
+    # In the slide the gripper is at rest, so the bar can only slide down or stick: a measured y_dot > eps
+    # is noise and f_N is taken from the static branch of (7), not cut to the f_min floor.
+    slide_up_is_noise: bool = True
+    predict_latency: bool = True          # advance (y, y_dot) by y_dot (t - stamp) in the slide
 
 
 PRESETS: dict[str, ControllerOptions] = {
     "paper": ControllerOptions(name="paper", hold_force_as_printed=True, hold_safety_factor=1.0,
                                one_sided_catch=False, compensate_toss_loss=False, discrete_lqr=False,
-                               terminal_hold=False),
+                               terminal_hold=False, slide_up_is_noise=False, predict_latency=False),
     "regrasp": ControllerOptions(name="regrasp"),
     "open_loop": ControllerOptions(name="open_loop", open_loop_toss=True),
 }
@@ -152,6 +156,7 @@ class ControllerParams:
     tracking_timeout: float
     goal_tolerance: float
     hold_tolerance: float
+    rest_speed: float
     settle_time: float
     hold_time: float
     slide_timeout: float
@@ -174,7 +179,7 @@ class ControllerParams:
                    max_accel=g.max_accel, brake_accel=g.brake_accel, hold_safety_factor=g.hold_safety_factor,
                    control_period=1.0 / lp.control_rate, object_period=1.0 / lp.object_state_rate,
                    tracking_timeout=s.tracking_timeout, goal_tolerance=s.goal_tolerance,
-                   hold_tolerance=s.hold_tolerance,
+                   hold_tolerance=s.hold_tolerance, rest_speed=s.rest_speed,
                    settle_time=s.settle_time, hold_time=s.hold_time, slide_timeout=s.slide_timeout,
                    end_margin=s.end_margin,
                    open_loop_accel=ctl.open_loop_accel if ctl is not None else 20.0)
@@ -465,8 +470,13 @@ class RegraspController:
             self._finish(m.t, Phase.ABORT, f"bar about to leave the jaws: y = {m.y:.4f} m outside "
                                            f"[{lo:.4f}, {hi:.4f}] m")
             return self.safe_hold_command(m)
-        f, clipped = run.clqr.force(m.y, m.y_dot)
-        f_n = run.clqr.normal_force(f, m.y_dot)
+        y, y_dot = m.y, m.y_dot
+        if self.options.predict_latency:
+            y += y_dot * max(0.0, m.t - m.object_stamp)
+        f, clipped = run.clqr.force(y, y_dot)
+        if self.options.slide_up_is_noise and y_dot > p.epsilon:
+            y_dot = 0.0
+        f_n = run.clqr.normal_force(f, y_dot)
         a = self._brake_accel(m.gripper_velocity)
         if self.options.terminal_hold:
             done = self._settle_check(run, m)
@@ -477,7 +487,7 @@ class RegraspController:
 
     def _settle_check(self, run: _Run, m: Measurement) -> Command | None:
         p = self.p
-        if abs(m.y_dot) <= p.epsilon:
+        if abs(m.y_dot) <= p.rest_speed:
             if math.isnan(run.rest_since):
                 run.rest_since = m.t
         else:
