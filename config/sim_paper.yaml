@@ -42,6 +42,7 @@
       tracking_timeout: 0.1
       goal_tolerance: 0.002
       hold_tolerance: 0.0002
+      rest_speed: 0.005
       settle_time: 0.3
       hold_time: 0.1
       slide_timeout: 3.0
