@@ -72,4 +72,5 @@
       marker_inset: 0.0
       jaw_occlusion_length: 0.0  # the pads flank the bar in the camera's view: they hide none of it
       scale_memory: 0.5
+      scale_filter_window: 20
       publish_debug_image: false

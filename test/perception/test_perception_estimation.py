@@ -198,3 +198,17 @@ def test_rgb_from_buffer_handles_padding_and_channel_orders():
                         (("rgb8", 2, 3, 8, bytes(16)), "step"), (("rgb8", 2, 3, 9, bytes(17)), "data")]:
         with pytest.raises(ValueError, match=match):
             rgb_from_buffer(*args)
+
+
+def test_scale_smoothing_restarts_on_a_new_view():
+    vertical = dict(angle=math.pi / 2, scale=300.0, jaw_marker_size=0.02)
+    tr = BarTracker(DETECTOR, GEOM, VelocityEstimator(), scale_window=10)
+    for k in range(10):
+        m = tr.process(0.005 * k, centred_scene(0.2, **vertical).render(0.2)).measurement
+        assert m.valid and m.y == pytest.approx(0.2, abs=1.5e-3)
+    assert tr._scale_prior() == pytest.approx(300.0, rel=0.01)
+    # Zoomed in by 20 %: the old scale must not be applied to the new view (it would put y
+    # 20 % of the way to the top end off).
+    m = tr.process(0.06, centred_scene(0.3, angle=math.pi / 2, scale=360.0, jaw_marker_size=0.02).render(0.3)).measurement
+    assert m.valid and m.y == pytest.approx(0.3, abs=1.5e-3)
+    assert tr._scale_prior() == pytest.approx(360.0, rel=0.01)

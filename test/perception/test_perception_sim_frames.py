@@ -1,6 +1,7 @@
 """The tracker on frames rendered by the simulator's camera (regrasp_sim.scene.render_bar_frame)."""
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 
@@ -37,17 +38,23 @@ def test_sim_static_bar_over_whole_range_within_1mm_rms(cfg):
 
 
 def test_sim_sliding_bar_speed_within_5_percent_once_settled(cfg):
-    # Frames of a bar sliding at a constant speed, on slightly uneven camera stamps.
-    tracker = build_tracker(cfg.bar, cfg.tracker.__class__(**{**cfg.tracker.__dict__, "mean_filter_window": 5}))
+    # Frames of a bar sliding at a constant speed, on slightly uneven camera stamps. At 320x240 a
+    # pixel is 3.7 mm of bar, so y_dot needs a mean filter of about 0.1 s (20 frames at 200 Hz).
+    window = 20
+    params = dataclasses.replace(cfg.tracker, mean_filter_window=window, scale_filter_window=20)
+    tracker = build_tracker(cfg.bar, params)
     rng = np.random.default_rng(7)
-    v, y0 = 0.3, 0.1
+    v, y0 = 0.3, 0.05
     t, estimates = 0.0, []
-    for _ in range(22):
+    for _ in range(window + 25):
         t += 0.005 * (1.0 + 0.2 * rng.uniform(-1.0, 1.0))
         frame = scene.render_bar_frame(cfg.bar, cfg.camera, y0 + v * t, sim=cfg.sim)
         estimates.append(tracker.process(t, frame.image).estimate)
-    settled = estimates[10:]
+    settled = estimates[window + 2:]
     assert all(e.valid for e in settled), [e.reason for e in settled if not e.valid]
-    mean = float(np.mean([e.y_dot for e in settled]))
-    print(f"sim sliding bar: y_dot {mean:.4f} m/s for {v} m/s")
-    assert mean == pytest.approx(v, rel=0.05)
+    rates = np.array([e.y_dot for e in settled])
+    rel = rates / v - 1.0
+    print(f"sim sliding bar {v} m/s: mean y_dot {rates.mean():.4f} m/s, per-frame RMS error "
+          f"{100 * np.sqrt(np.mean(rel ** 2)):.1f} %, max {100 * np.abs(rel).max():.1f} %")
+    assert rates.mean() == pytest.approx(v, rel=0.05)
+    assert np.sqrt(np.mean(rel ** 2)) <= 0.05

@@ -18,6 +18,7 @@ this is flagged in the measurement, and without a recent scale the measurement i
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,6 +32,8 @@ PARTIAL_TOLERANCE_PX = 1.5
 PARTIAL_TOLERANCE_FRACTION = 0.2
 # Pixel centres within this distance (px, along u) of a blob's extreme form its edge slice.
 EDGE_SLICE_PX = 1.0
+# A measured scale this far from the smoothed one means the view changed (not quantisation).
+SCALE_CHANGE_FRACTION = 0.05
 # y may leave [0, L] by this fraction of L (the jaw marker's width, rounding) before it is refused.
 Y_MARGIN_FRACTION = 0.05
 
@@ -165,8 +168,15 @@ def _point_on_axis(blob: Blob, u: np.ndarray, s: float) -> tuple[float, float]:
 
 
 def measure_grasp(obs: MarkerObservation, geom: BarMarkerGeometry,
-                  reference: ScaleReference | None = None) -> GraspMeasurement:
-    """y from the markers of one image; reference supplies scale and axis if one end is hidden."""
+                  reference: ScaleReference | None = None,
+                  scale_prior: float | None = None) -> GraspMeasurement:
+    """y from the markers of one image.
+
+    reference supplies scale and axis if one end marker is hidden. scale_prior, a smoothed
+    scale of recent frames, replaces this frame's scale in y when both end markers are seen
+    (the measured scale is still reported, to feed the smoothing): the scale's pixel
+    quantisation then no longer enters y, and y is the mean of what the two ends give.
+    """
     jaw = obs.jaw
     if jaw is None:
         return invalid("jaw marker lost")
@@ -192,7 +202,10 @@ def measure_grasp(obs: MarkerObservation, geom: BarMarkerGeometry,
     bottom = _reduce(obs.bottom, u, s_jaw, k_guess, geom)
     if top is not None and bottom is not None:
         denom = geom.marker_baseline - top.b + bottom.b
-        k = (top.a - bottom.a) / denom
+        k_measured = (top.a - bottom.a) / denom
+        # The prior only smooths quantisation; a frame far from it shows a new view.
+        use_prior = scale_prior is not None and abs(k_measured / scale_prior - 1.0) <= SCALE_CHANGE_FRACTION
+        k = scale_prior if use_prior else k_measured
         from_memory = False
     elif reference is not None and (top is not None or bottom is not None):
         k = reference.scale
@@ -201,15 +214,19 @@ def measure_grasp(obs: MarkerObservation, geom: BarMarkerGeometry,
         return invalid("an end marker is hidden and no recent scale to measure from the other")
     if not (math.isfinite(k) and k > 0.0):
         return invalid(f"pixel scale {k!r} px/m is not positive: markers out of order")
+    ys = []
     if top is not None:
-        s_top = top.a + top.b * k
-        y = geom.marker_inset + (s_top - s_jaw) / k
+        ys.append(geom.marker_inset + (top.a + top.b * k - s_jaw) / k)
+    if bottom is not None:
+        ys.append(geom.bar_length - geom.marker_inset - (s_jaw - bottom.a - bottom.b * k) / k)
+    # With the scale from this frame both ends give the same y; with a prior, their mean.
+    y = sum(ys) / len(ys) + geom.jaw_marker_offset
+    if top is not None and bottom is not None:
+        k_report = k_measured
     else:
-        s_bottom = bottom.a + bottom.b * k
-        y = geom.bar_length - geom.marker_inset - (s_jaw - s_bottom) / k
-    y += geom.jaw_marker_offset
+        k_report = k
     axis = (float(u[0]), float(u[1]))
-    kw = dict(scale=k, axis=axis, top=top.state if top else HIDDEN, bottom=bottom.state if bottom else HIDDEN,
+    kw = dict(scale=k_report, axis=axis, top=top.state if top else HIDDEN, bottom=bottom.state if bottom else HIDDEN,
               scale_from_memory=from_memory, jaw_centre=tuple(float(v) for v in jaw.centroid),
               top_centre=_point_on_axis(obs.top, u, top.a + top.b * k) if top else None,
               bottom_centre=_point_on_axis(obs.bottom, u, bottom.a + bottom.b * k) if bottom else None)
@@ -234,18 +251,29 @@ class BarTracker:
     up to scale_memory seconds, so that y survives an end marker fully hidden by the jaws.
     """
 
-    def __init__(self, detector, geometry: BarMarkerGeometry, velocity, scale_memory: float = 0.5) -> None:
+    def __init__(self, detector, geometry: BarMarkerGeometry, velocity, scale_memory: float = 0.5,
+                 scale_window: int = 1) -> None:
         if not (scale_memory >= 0.0):
             raise ValueError(f"scale_memory must be >= 0 s, got {scale_memory!r}")
+        if not isinstance(scale_window, int) or scale_window < 1:
+            raise ValueError(f"scale_window must be an integer >= 1, got {scale_window!r}")
         self.detector = detector
         self.geometry = geometry
         self.velocity = velocity
         self.scale_memory = float(scale_memory)
+        self.scale_window = scale_window
         self._reference: ScaleReference | None = None
+        self._scales: deque[float] = deque(maxlen=scale_window)
 
     def reset(self) -> None:
         self._reference = None
+        self._scales.clear()
         self.velocity.reset()
+
+    def _scale_prior(self) -> float | None:
+        if self.scale_window == 1 or not self._scales:
+            return None
+        return sum(self._scales) / len(self._scales)
 
     def _recent_reference(self, t: float) -> ScaleReference | None:
         ref = self._reference
@@ -255,7 +283,8 @@ class BarTracker:
 
     def process(self, t: float, rgb: np.ndarray) -> TrackerOutput:
         """Measure one RGB image stamped t (seconds)."""
-        m = measure_grasp(self.detector.detect(rgb), self.geometry, self._recent_reference(t))
+        m = measure_grasp(self.detector.detect(rgb), self.geometry, self._recent_reference(t),
+                          self._scale_prior())
         return self._step(t, m)
 
     def lost(self, t: float, reason: str) -> TrackerOutput:
@@ -265,6 +294,11 @@ class BarTracker:
     def _step(self, t: float, m: GraspMeasurement) -> TrackerOutput:
         if not m.valid:
             return TrackerOutput(self.velocity.mark_lost(t, m.reason), m)
+        if m.top == FULL and m.bottom == FULL:
+            prior = self._scale_prior()
+            if prior is not None and abs(m.scale / prior - 1.0) > SCALE_CHANGE_FRACTION:
+                self._scales.clear()  # the view changed: start the smoothing afresh
+            self._scales.append(m.scale)
         if not m.scale_from_memory and m.top != HIDDEN and m.bottom != HIDDEN:
-            self._reference = ScaleReference(t=t, scale=m.scale, axis=m.axis)
+            self._reference = ScaleReference(t=t, scale=self._scale_prior() or m.scale, axis=m.axis)
         return TrackerOutput(self.velocity.update(t, m.y), m)

@@ -47,7 +47,8 @@ def build_tracker(bar, tracker) -> BarTracker:
                                      min_samples=tracker.min_valid_frames, max_speed=tracker.max_speed)
     except ValueError as exc:
         raise ConfigError(f"tracker: {exc}") from exc
-    return BarTracker(detector, geometry, velocity, scale_memory=tracker.scale_memory)
+    return BarTracker(detector, geometry, velocity, scale_memory=tracker.scale_memory,
+                      scale_window=tracker.scale_filter_window)
 
 
 class TrackerNode(Node):

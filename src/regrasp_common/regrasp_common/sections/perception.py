@@ -26,6 +26,9 @@ class Tracker:
     scale_memory: float = spec("How long the pixel scale of the last frame with both end markers may "
                                "serve when one is fully hidden (0: never)", unit="s", lo=0.0, hi=10.0,
                                default=0.5)
+    scale_filter_window: int = spec("Frames whose pixel scale is averaged for y (1: each frame's own); the "
+                                    "camera rides on the hand, so the scale is nearly constant and its "
+                                    "quantisation noise is worth averaging out", lo=1, hi=1000, default=1)
     top_marker_hsv_lo: list[int] = spec("Top end marker (red) HSV lower bound, OpenCV units (H 0-179; "
                                         "H lo > hi wraps through 0)", lo=0, hi=255, length=3,
                                         default=[170, 100, 50])
