@@ -9,7 +9,7 @@ from regrasp_hardware.dynamixel import bus as dxl_bus
 from regrasp_hardware.dynamixel.gripper import GripperDriverCore, GripperSettings
 from regrasp_hardware.emulator.pty_bus import EmulatedBus
 
-TEST_LATENCY_S = 0.002  # the SDK then gives up on a missing answer after ~6 ms instead of ~34 ms
+TEST_LATENCY_S = 0.01  # the SDK then gives up on a missing answer after ~22 ms instead of ~34 ms
 
 
 @contextlib.contextmanager

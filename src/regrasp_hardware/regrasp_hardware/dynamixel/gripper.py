@@ -27,6 +27,7 @@ from regrasp_hardware.dynamixel.bus import DynamixelBus, DynamixelCommError, Dyn
 from regrasp_hardware.dynamixel.calibration import CurrentTorqueCalibration
 
 
+SETUP_ATTEMPTS = 3  # a setup write that gets no answer is tried again before start() gives up
 HEALTH_CHECK_EVERY = 10  # cycles between reads of Torque Enable, Hardware Error Status, Bus Watchdog
 
 
@@ -105,7 +106,7 @@ class GripperDriverCore:
         """Open the bus and configure both servos; raises DynamixelCommError / DynamixelServoError."""
         if self.bus is None:
             self.bus = self._bus_factory(self.s.port, self.s.baudrate, list(self.s.ids))
-        b = self.bus
+        b = _Retrying(self.bus)
         for i in self.s.ids:
             model = b.ping(i)
             if model != ct.MODEL_NUMBER_MX106_2:
@@ -272,3 +273,22 @@ class GripperDriverCore:
                 self.bus.write(i, ct.TORQUE_ENABLE, 0)
             except (DynamixelCommError, DynamixelServoError):
                 pass  # unreachable: its Bus Watchdog stops it
+
+
+class _Retrying:
+    """The bus's single-servo calls, each tried SETUP_ATTEMPTS times on a communication error."""
+
+    def __init__(self, bus: DynamixelBus):
+        self._bus = bus
+
+    def __getattr__(self, name):
+        fn = getattr(self._bus, name)
+
+        def call(*args):
+            for attempt in range(SETUP_ATTEMPTS):
+                try:
+                    return fn(*args)
+                except DynamixelCommError:
+                    if attempt == SETUP_ATTEMPTS - 1:
+                        raise
+        return call

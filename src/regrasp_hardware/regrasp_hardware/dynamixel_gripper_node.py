@@ -1,0 +1,161 @@
+"""DynamixelGripperNode: the two MX-106(2.0) jaws as the simulator's jaws look to the rest of the graph.
+
+Subscribes /gripper_controller/commands (std_msgs/Float64MultiArray [tau_left, tau_right], N m,
+positive closes), publishes sensor_msgs/JointState of the jaw joints on `hardware.joint_states_topic`
+(position m, velocity m/s, effort N m) and diagnostic_msgs/DiagnosticArray on /diagnostics; the
+service ~/reset (std_srvs/Trigger) leaves the safe state. The bus work is GripperDriverCore's.
+Bus cycles run on a thread of their own at `hardware.cycle_rate` (wall clock, like the servos'
+watchdog), so a busy executor does not trip the watchdog; with `hardware.cycle_on_command` each
+command also runs a cycle at once (lockstep with the controller) and the thread only keeps the bus
+alive when commands pause. One lock serialises the bus.
+"""
+from __future__ import annotations
+
+import threading
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import Trigger
+
+from regrasp_common import topics
+from regrasp_common.node_main import run_node
+from regrasp_common.params import declare_section
+from regrasp_common.qos import CONTROL
+from regrasp_hardware.dynamixel import bus as dxl_bus
+from regrasp_hardware.dynamixel.bus import DynamixelCommError, DynamixelServoError
+from regrasp_hardware.dynamixel.gripper import (CommandError, DriverState, GripperDriverCore,
+                                                GripperSettings)
+
+DIAGNOSTICS_TOPIC = "/diagnostics"
+DIAGNOSTICS_PERIOD_S = 0.1
+DIAGNOSTIC_NAME = "regrasp_hardware: dynamixel gripper"
+
+
+class DynamixelGripperNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("dynamixel_gripper", **kwargs)
+        self.hw = declare_section(self, "hardware")
+        dxl_bus.set_packet_latency(self.hw.packet_latency)
+        self.core = GripperDriverCore(GripperSettings.from_section(self.hw))
+        self.core.on_fault = self._on_fault
+        try:
+            self.core.start()
+        except (DynamixelCommError, DynamixelServoError) as exc:
+            self.get_logger().fatal(f"cannot start the gripper on {self.hw.gripper_port}: {exc}")
+            self.core.close()
+            raise
+        self.get_logger().info(
+            f"gripper servos {self.hw.gripper_ids} on {self.hw.gripper_port} at {self.hw.gripper_baudrate} "
+            f"bit/s: current control, limit {self.hw.current_limit} A, watchdog {self.hw.bus_watchdog} s")
+        self._period = 1.0 / self.hw.cycle_rate
+        self._last_cycle = 0.0
+        self._last_diag = 0.0
+        self._last_state = self.core.state
+        self.joint_pub = self.create_publisher(JointState, self.hw.joint_states_topic, CONTROL)
+        self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
+        self.create_subscription(Float64MultiArray, topics.GRIPPER_COMMANDS, self._on_command, CONTROL)
+        self.create_service(Trigger, "~/reset", self._on_reset)
+        self._bus_lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._bus_loop, name="dynamixel-bus", daemon=True)
+        self._thread.start()
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_command(self, msg: Float64MultiArray) -> None:
+        with self._bus_lock:
+            try:
+                self.core.set_command(list(msg.data), self._now())
+            except CommandError as exc:
+                self.get_logger().error(f"jaw command refused: {exc}", throttle_duration_sec=1.0)
+                return
+            if self.hw.cycle_on_command:
+                self._cycle()
+
+    def _bus_loop(self) -> None:
+        # The loop itself, or a keepalive when commands drive the cycles.
+        while not self._stop.wait(self._period / 4):
+            with self._bus_lock:
+                if self._stop.is_set():
+                    return
+                if time.monotonic() - self._last_cycle >= 0.9 * self._period:
+                    self._cycle()
+
+    def _cycle(self) -> None:
+        """One bus cycle and its publications; the caller holds the bus lock."""
+        self._last_cycle = time.monotonic()
+        sample = self.core.cycle()
+        if sample is not None:
+            js = JointState()
+            js.header.stamp = self.get_clock().now().to_msg()
+            js.name = list(self.hw.joint_names)
+            js.position = list(sample.position)
+            js.velocity = list(sample.velocity)
+            js.effort = list(sample.effort)
+            self.joint_pub.publish(js)
+        if self.core.state is not self._last_state or \
+                self._last_cycle - self._last_diag >= DIAGNOSTICS_PERIOD_S:
+            self._last_state = self.core.state
+            self._last_diag = self._last_cycle
+            self.diag_pub.publish(self.diagnostics())
+
+    def diagnostics(self) -> DiagnosticArray:
+        c = self.core
+        st = DiagnosticStatus(name=DIAGNOSTIC_NAME, hardware_id=self.hw.gripper_port)
+        holding = c.holding_on_silence(self._now())
+        if c.state is DriverState.FAULT:
+            st.level, st.message = DiagnosticStatus.ERROR, f"safe state (torque off): {c.fault}"
+        elif c.state is DriverState.CLOSED:
+            st.level, st.message = DiagnosticStatus.STALE, "closed"
+        elif holding or c.comm_failures:
+            st.level = DiagnosticStatus.WARN
+            st.message = "holding the last command on silence" if holding else \
+                f"{c.comm_failures} failed bus cycle(s)"
+        else:
+            st.level, st.message = DiagnosticStatus.OK, "running"
+        values = {"state": c.state.value, "fault": c.fault, "cycles": str(c.cycles),
+                  "comm_failures": str(c.comm_failures), "holding_on_silence": str(holding),
+                  "command_torque": str(list(c.command))}
+        for jaw, i in enumerate(self.hw.gripper_ids):
+            values[f"servo_{i}_hardware_error"] = f"0x{c.hardware_errors.get(i, 0):02x}"
+            if c.last_sample is not None:
+                values[f"servo_{i}_goal_current_a"] = f"{c.last_sample.goal_current[jaw]:.4f}"
+                values[f"servo_{i}_present_current_a"] = f"{c.last_sample.current[jaw]:.4f}"
+        st.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+        msg = DiagnosticArray(status=[st])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        return msg
+
+    def _on_fault(self, reason: str) -> None:
+        self.get_logger().error(f"gripper in the safe state (torque off, commands refused): {reason}")
+
+    def _on_reset(self, request, response):
+        with self._bus_lock:
+            try:
+                self.core.reset()
+                response.success, response.message = True, "gripper running again"
+                self.get_logger().info("gripper reset: running")
+            except (DynamixelCommError, DynamixelServoError) as exc:
+                response.success, response.message = False, f"reset failed: {exc}"
+                self.get_logger().error(response.message)
+        return response
+
+    def close(self) -> None:
+        """Stop the bus thread, then torque off and close the port (idempotent)."""
+        self._stop.set()
+        if self._thread.is_alive() and self._thread is not threading.current_thread():
+            self._thread.join(timeout=2.0)
+        with self._bus_lock:
+            self.core.close()
+
+
+def main(args=None):
+    return run_node(lambda: DynamixelGripperNode(), args)
+
+
+if __name__ == "__main__":
+    main()

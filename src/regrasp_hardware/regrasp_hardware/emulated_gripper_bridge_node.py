@@ -1,0 +1,42 @@
+"""EmulatedGripperBridgeNode: closes the loop between the emulated MX-106 bus and the simulator.
+
+- Each goal-current write the driver makes on the emulated bus -> the motors' torques through the
+  calibration -> std_msgs/Float64MultiArray on `sim_commands_topic` (the simulator's remapped jaw
+  command topic), so the simulated jaws feel what the servos would produce.
+- The simulator's /joint_states (jaw joints only) -> the emulated servos' Present Position/Velocity,
+  so the driver reads the simulated jaws back over the bus.
+Only for the emulated demo and tests; in-process with an EmulatedGripperBus (its callbacks run on
+the emulator's thread and publish from there).
+"""
+from __future__ import annotations
+
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from regrasp_common import topics
+from regrasp_common.qos import CONTROL
+from regrasp_hardware.emulated_gripper import SIM_GRIPPER_COMMANDS, EmulatedGripperBus
+
+
+class EmulatedGripperBridgeNode(Node):
+    def __init__(self, emulated: EmulatedGripperBus, *, sim_commands_topic: str = SIM_GRIPPER_COMMANDS,
+                 sim_joint_states_topic: str = topics.JOINT_STATES, **kwargs):
+        super().__init__("emulated_gripper_bridge", **kwargs)
+        self.emulated = emulated
+        self.joint_names = list(emulated.hw.joint_names)
+        self.sim_pub = self.create_publisher(Float64MultiArray, sim_commands_topic, CONTROL)
+        self.create_subscription(JointState, sim_joint_states_topic, self._on_joint_states, CONTROL)
+        emulated.add_goal_listener(self._on_goal)
+
+    def _on_goal(self, torques: list[float]) -> None:
+        self.sim_pub.publish(Float64MultiArray(data=[float(t) for t in torques]))
+
+    def _on_joint_states(self, msg: JointState) -> None:
+        index = {n: k for k, n in enumerate(msg.name)}
+        if not all(n in index for n in self.joint_names) or len(msg.position) < len(msg.name):
+            return  # another publisher's JointState (e.g. the arm only)
+        pos = [msg.position[index[n]] for n in self.joint_names]
+        vel = [msg.velocity[index[n]] if len(msg.velocity) == len(msg.name) else 0.0
+               for n in self.joint_names]
+        self.emulated.feed_jaw_motion(pos, vel)
