@@ -29,7 +29,7 @@ import numpy as np
 import pybullet as pb
 
 from regrasp_common.config import Bar, Camera, Friction, Sim  # the sections, via the loader (no import cycle)
-from regrasp_description import (ARM_JOINTS, JAW_JOINTS, START_POSE, TIP_FRAME, JawGeometry,
+from regrasp_description import (ARM_JOINTS, JAW_JOINTS, JAW_LINKS, START_POSE, TIP_FRAME, JawGeometry,
                                  urdf_path)
 from regrasp_description.urdf_gen import DEFAULT_JAW
 
@@ -184,6 +184,24 @@ def bar_urdf(bar: Bar, section: str) -> str:
             f'<collision><geometry>{geo(L)}</geometry></collision></link></robot>')
 
 
+def _camera_only_visuals(urdf: str) -> str:
+    """The arm's URDF with visual and collision shapes only on the jaws.
+
+    The camera's far plane lies just behind the pads, so nothing else of the arm can appear in an
+    image, yet TinyRenderer would transform every mesh of it each frame (and draws a link's collision
+    shapes where it has no visual). Nothing but the pads may touch the bar, and the arm has no
+    self-collision or floor, so the other collision shapes have no use. Kinematics and inertias
+    are untouched.
+    """
+    import xml.etree.ElementTree as ET
+    robot = ET.fromstring(urdf)
+    for link in robot.iter("link"):
+        if link.get("name") not in JAW_LINKS:
+            for shape in link.findall("visual") + link.findall("collision"):
+                link.remove(shape)
+    return ET.tostring(robot, encoding="unicode")
+
+
 def _check_values(name: str, values, n: int) -> np.ndarray:
     try:
         arr = np.asarray(list(values), dtype=float)
@@ -229,8 +247,9 @@ class Scene:
         else:
             self.start_pose = np.array(START_POSE[sim.arm], dtype=float)
         self.cam = camera_model(bar, camera, self.jaw)
-        self._urdf = str(urdf_path(sim.arm, self.jaw))
         self._tmp = tempfile.TemporaryDirectory(prefix="regrasp_sim_")
+        self._urdf = str(Path(self._tmp.name) / "arm.urdf")
+        Path(self._urdf).write_text(_camera_only_visuals(urdf_path(sim.arm, self.jaw).read_text()))
         self._bar_urdf = Path(self._tmp.name) / "bar.urdf"
         self._bar_urdf.write_text(bar_urdf(bar, sim.bar_section))
         self._rng = np.random.default_rng(sim.seed)
@@ -384,7 +403,8 @@ class Scene:
         pb.setJointMotorControlArray(h.arm, h.jaw_idx, pb.TORQUE_CONTROL, forces=force.tolist(),
                                      physicsClientId=c)
         # Bullet has one friction coefficient: nu while the bar slips, mu while it sticks.
-        slip = abs(self._y_and_rate()[1]) if self._pad_contact() else 0.0
+        # (Out of contact the pads' coefficient does not matter: no contact query per step.)
+        slip = abs(self._y_and_rate()[1])
         self._set_pad_friction(self.friction.nu if slip > self.sim.slip_speed_threshold
                                else self.friction.mu)
 
@@ -406,19 +426,25 @@ class Scene:
                              physicsClientId=self._cid)
         return np.array(ls[4]), ls[5]
 
-    def _contact_state(self):
-        ls = pb.getLinkState(self.h.arm, self.h.contact_idx, computeLinkVelocity=1,
-                             computeForwardKinematics=1, physicsClientId=self._cid)
-        return np.array(ls[4]), ls[5], np.array(ls[6])
-
     def _y_and_rate(self):
-        pc, _, vc = self._contact_state()
-        pos, orn = pb.getBasePositionAndOrientation(self.h.bar, physicsClientId=self._cid)
-        v, w = pb.getBaseVelocity(self.h.bar, physicsClientId=self._cid)
-        axis = np.reshape(pb.getMatrixFromQuaternion(orn), (3, 3))[:, 2]
-        top = np.array(pos) + axis * self.bar_cfg.length / 2.0
-        v_top = np.array(v) + np.cross(w, top - np.array(pos))
-        return float(np.dot(top - pc, axis)), float(np.dot(v_top - vc, axis)), pc, vc, pos, orn
+        """y, y_dot of the bar's top end relative to the contact point, along the bar (plain floats:
+        numpy costs more than the physics step for 3-vectors)."""
+        c = self._cid
+        ls = pb.getLinkState(self.h.arm, self.h.contact_idx, computeLinkVelocity=1,
+                             computeForwardKinematics=1, physicsClientId=c)
+        pc, vc = ls[4], ls[6]
+        pos, orn = pb.getBasePositionAndOrientation(self.h.bar, physicsClientId=c)
+        v, w = pb.getBaseVelocity(self.h.bar, physicsClientId=c)
+        m = pb.getMatrixFromQuaternion(orn)
+        ax, ay, az = m[2], m[5], m[8]          # the bar's z axis (towards the top end)
+        h = self.bar_cfg.length / 2.0
+        rx, ry, rz = ax * h, ay * h, az * h    # centre -> top end
+        vtx = v[0] + w[1] * rz - w[2] * ry
+        vty = v[1] + w[2] * rx - w[0] * rz
+        vtz = v[2] + w[0] * ry - w[1] * rx
+        y = (pos[0] + rx - pc[0]) * ax + (pos[1] + ry - pc[1]) * ay + (pos[2] + rz - pc[2]) * az
+        y_dot = (vtx - vc[0]) * ax + (vty - vc[1]) * ay + (vtz - vc[2]) * az
+        return y, y_dot, pc, vc, pos, orn
 
     def _pad_contact(self) -> bool:
         return any(pb.getContactPoints(self.h.bar, self.h.arm, -1, j, physicsClientId=self._cid)
@@ -427,7 +453,7 @@ class Scene:
     def ground_truth(self) -> GroundTruth:
         y, y_dot, pc, vc, pos, orn = self._y_and_rate()
         in_jaws = 0.0 <= y <= self.bar_cfg.length and self._pad_contact()
-        return GroundTruth(self.time, y, y_dot, float(pc[2]), float(vc[2]), np.array(pos),
+        return GroundTruth(self.time, float(y), float(y_dot), float(pc[2]), float(vc[2]), np.array(pos),
                            np.array(orn), bool(in_jaws))
 
     def joint_state(self) -> JointSample:
