@@ -57,12 +57,28 @@
       variant: regrasp
       open_loop_accel: 20.0
     sim:
-      arm: planar3
+      arm: planar3                    # planar3 (Section 5) or iiwa (Section 6.1)
       physics_dt: 0.001
+      control_period: 0.001
+      arm_command_interface: velocity
+      lockstep: true
+      lockstep_timeout: 0.5          # s of wall time
+      real_time_factor: 1.0          # free-running only
+      command_timeout: 0.05          # s of sim time: then the arm holds
+      jaw_lever_arm: 0.05            # m: pad force = servo torque / lever arm
+      jaw_torque_limit: 8.4          # N m (MX-106R stall torque at 12 V)
+      slip_speed_threshold: 0.005    # m/s: pads at nu above, mu below
+      bar_guided: true
+      bar_section: cylinder
+      seed: 0
     camera:
       rate: 200.0
       width: 320
       height: 240
+      fov: 50.0
+      framing_margin: 0.1
+      latency: 0.0
+      pixel_noise: 0.0
     tracker:
       mean_filter_window: 3
       min_valid_frames: 5
