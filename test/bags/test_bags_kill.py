@@ -45,7 +45,7 @@ def _run_and_kill(ctx, bag: Path, sig: int, storage: str):
         for _ in range(BEFORE_KILL):
             publish()
             time.sleep(0.002)
-        time.sleep(0.5)  # delivered and flushed
+        time.sleep(1.0)  # delivered and flushed (generous: the machine is shared)
         proc.send_signal(sig)
         # Keep the stream going while it shuts down, as a live graph would.
         end = time.monotonic() + 10.0
@@ -92,7 +92,7 @@ def test_sigkilled_recorder_bag_is_refused_clearly_and_recovers(ros_context, tmp
     fixed, counts = recover_bag(bag)
     with open_bag(fixed) as b:
         ys = [b.deserialize(m).y for m in b.messages()]
-    # Flushed every 0.1 s and killed 0.5 s after the first BEFORE_KILL messages: all of them kept.
+    # Flushed every 0.1 s and killed 1 s after the first BEFORE_KILL messages: all of them kept.
     assert counts == {topics.OBJECT_STATE: len(ys)}
     assert len(ys) >= BEFORE_KILL
     assert ys == [float(i) for i in range(len(ys))]

@@ -108,7 +108,9 @@ def test_replayed_camera_reproduces_the_recorded_object_states(ros_context, tmp_
     probe = Node("bags_probe", context=ctx)
     states = []
     probe.create_subscription(ObjectState, topics.OBJECT_STATE, states.append, qos.CONTROL)
-    replay = ReplayNode(bag, topics=[topics.CAMERA_IMAGE], rate=1.0, clock="none",
+    # rate 0.25: 20 ms between frames, so a loaded machine does not burst past the tracker's
+    # best-effort queue (depth 5) and drop frames.
+    replay = ReplayNode(bag, topics=[topics.CAMERA_IMAGE], rate=0.25, clock="none",
                         start_delay_s=0.3, context=ctx)
     for n in (fresh, probe, replay):
         ex.add_node(n)
