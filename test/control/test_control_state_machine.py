@@ -116,3 +116,11 @@ def test_variants_differ_as_documented():
     # continuous gains are the paper's, discrete ones are for the 200 Hz object-state period
     assert RegraspController(P, paper).gains == pytest.approx((70.71, 11.05), abs=0.01)
     assert RegraspController(P, ours).gains[0] < 70.0
+
+
+def test_core_imports_no_rclpy():
+    import subprocess
+    import sys
+    code = ("import sys, regrasp_control.core, regrasp_control.core.runner; "
+            "sys.exit(1 if 'rclpy' in sys.modules else 0)")
+    assert subprocess.run([sys.executable, "-c", code], timeout=60).returncode == 0
