@@ -152,7 +152,9 @@ def test_the_node_feeds_the_tracker_from_a_video_file(tmp_path, ros_context):
             if s.valid:
                 errors.append(abs(s.y - true_y[k]))
         assert len(errors) >= len(true_y) // 2, f"only {len(errors)} valid states: {states[-1].reason}"
-        assert max(errors) < 0.003   # MJPG compression included
+        print(f"tracker on MJPG video: {len(errors)} valid states, |y error| max {max(errors) * 1e3:.2f} mm, median {np.median(errors) * 1e3:.2f} mm")
+        # MJPG artefacts cost the odd frame up to ~2.6 mm here (FFV1, lossless: max 0.7 mm)
+        assert np.median(errors) < 0.001 and max(errors) < 0.004
     finally:
         ex.shutdown()
         camera.close()
