@@ -47,6 +47,11 @@ IN_FLIGHT = (Phase.RELEASE_BRAKE, Phase.FREE_FLIGHT)
 _TIME_SLACK = 1e-9
 # Gripper speed below which the arm counts as at rest after braking, m/s.
 REST_SPEED = 1e-3
+# Braking settles the gripper's speed with this time constant, in control periods, once below the
+# braking limit. A dead-beat brake (one period) is at the edge of stability as soon as the arm
+# answers one period late (it does: command -> joint drive -> encoder), and its limit cycle shakes
+# the bar loose in the jaws; five periods are stable for up to two periods of delay.
+BRAKE_SETTLE_PERIODS = 5.0
 
 
 @dataclass(frozen=True)
@@ -291,8 +296,9 @@ class RegraspController:
         return min(f_n, self.p.max_normal_force)
 
     def _brake_accel(self, v_w: float) -> float:
-        """Deceleration to rest within the braking limit, dead-beat in the last control period."""
-        return -math.copysign(min(self.p.brake_accel, abs(v_w) / self.p.control_period), v_w)
+        """Deceleration to rest within the braking limit, then a first-order settle to zero speed."""
+        settle = BRAKE_SETTLE_PERIODS * self.p.control_period
+        return -math.copysign(min(self.p.brake_accel, abs(v_w) / settle), v_w)
 
     def safe_hold_command(self, m: Measurement | None = None, reason: str = "") -> Command:
         """Arm brakes to rest, jaws clamp with the safety-factored holding force (never below the static one)."""
