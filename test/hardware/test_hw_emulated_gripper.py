@@ -1,0 +1,77 @@
+"""The emulated-gripper path of `--hardware-gripper emulated`: controller torques -> Dynamixel driver ->
+emulated bus -> bridge -> the simulator's remapped jaw command topic, and the simulator's jaw joint
+states -> emulated Present Position/Velocity -> the driver's jaw JointState on the side topic."""
+import time
+
+import pytest
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+import regrasp_common.config  # noqa: F401
+from regrasp_common import topics
+from regrasp_common.qos import CONTROL
+from regrasp_common.sections.hardware import Hardware
+from regrasp_hardware.dynamixel import bus as dxl_bus
+from regrasp_hardware.emulated_gripper import (HARDWARE_JOINT_STATES, SIM_GRIPPER_COMMANDS, SIM_REMAP_ARGS,
+                                               EmulatedGripperBus, driver_parameter_overrides)
+
+pytestmark = pytest.mark.ros
+
+
+def spin_until(ex, cond, timeout=5.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and not cond():
+        ex.spin_once(timeout_sec=0.005)
+    return cond()
+
+
+def test_remap_names_the_sim_topic():
+    assert SIM_REMAP_ARGS[-1] == f"{topics.GRIPPER_COMMANDS}:={SIM_GRIPPER_COMMANDS}"
+
+
+def test_torques_and_jaw_states_travel_through_the_bus(ros_context):
+    from regrasp_hardware.dynamixel_gripper_node import DynamixelGripperNode
+    from regrasp_hardware.emulated_gripper_bridge_node import EmulatedGripperBridgeNode
+
+    old = dxl_bus.dynamixel_sdk.port_handler.LATENCY_TIMER
+    emu = EmulatedGripperBus(Hardware()).start()
+    driver = DynamixelGripperNode(context=ros_context, parameter_overrides=driver_parameter_overrides(emu.port) + [
+        Parameter("hardware.packet_latency", Parameter.Type.DOUBLE, 0.01)])
+    bridge = EmulatedGripperBridgeNode(emu, context=ros_context)
+    fake_sim = Node("fake_sim", context=ros_context)
+    sim_cmds, hw_js = [], []
+    fake_sim.create_subscription(Float64MultiArray, SIM_GRIPPER_COMMANDS, sim_cmds.append, CONTROL)
+    fake_sim.create_subscription(JointState, HARDWARE_JOINT_STATES, hw_js.append, CONTROL)
+    ctl = fake_sim.create_publisher(Float64MultiArray, topics.GRIPPER_COMMANDS, CONTROL)
+    sim_js = fake_sim.create_publisher(JointState, topics.JOINT_STATES, CONTROL)
+    ex = SingleThreadedExecutor(context=ros_context)
+    for n in (driver, bridge, fake_sim):
+        ex.add_node(n)
+    try:
+        assert spin_until(ex, lambda: ctl.get_subscription_count() > 0 and sim_js.get_subscription_count() > 0
+                          and bridge.sim_pub.get_subscription_count() > 0)
+        # the simulator's jaws are 8 mm closed, closing at 1 cm/s; the arm joints are ignored
+        sim_js.publish(JointState(name=["shoulder_joint", "jaw_left_joint", "jaw_right_joint"],
+                                  position=[0.3, 0.008, 0.008], velocity=[0.0, 0.01, 0.01]))
+        spin_until(ex, lambda: False, timeout=0.05)
+        ctl.publish(Float64MultiArray(data=[0.225, 0.225]))   # 9 N catch clamp with a 5 cm lever
+        assert spin_until(ex, lambda: sim_cmds and sim_cmds[-1].data[0] > 0.2)
+        assert list(sim_cmds[-1].data) == pytest.approx([0.225, 0.225], abs=0.003)   # 3.36 mA steps
+        assert spin_until(ex, lambda: hw_js and hw_js[-1].effort[0] > 0.2)
+        js = hw_js[-1]
+        assert list(js.position) == pytest.approx([0.008, 0.008], abs=0.0001)      # 4096 ticks/rev
+        assert list(js.velocity) == pytest.approx([0.01, 0.01], abs=0.0015)        # 0.229 rpm steps
+        # a servo fault releases both simulated jaws
+        emu.bus.inject_hardware_error(2, 0x20)
+        ctl.publish(Float64MultiArray(data=[0.3, 0.3]))
+        assert spin_until(ex, lambda: list(sim_cmds[-1].data) == [0.0, 0.0])
+    finally:
+        ex.shutdown()
+        driver.close()
+        for n in (driver, bridge, fake_sim):
+            n.destroy_node()
+        emu.close()
+        dxl_bus.dynamixel_sdk.port_handler.LATENCY_TIMER = old
