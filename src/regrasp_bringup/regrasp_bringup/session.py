@@ -1,0 +1,190 @@
+"""One simulated regrasp with the whole graph in one process: the harness of the demo, the
+end-to-end tests and the sweep on the simulator.
+
+`RegraspSession` builds the graph (regrasp_bringup.graph), optionally a recorder, and a small
+client node that resets the simulator, sends the Regrasp goal and watches ground truth and the
+supervisor's status. Ground truth is read for evaluation only; no controller sees it.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+from regrasp_common import topics
+from regrasp_common.config import ConfigError
+from regrasp_common.ros_env import ensure_ros_environment
+
+# Sim time the bar is watched after the result, to see that it stays held and at rest.
+SETTLE_AFTER_RESULT_S = 0.5
+# A bar slower than this relative to the jaws, in ground truth, counts as at rest (m/s).
+REST_SPEED = 1e-3
+
+
+@dataclass
+class SessionResult:
+    """What one regrasp did, from the action's result and the simulator's ground truth."""
+    y0: float
+    y_goal: float
+    success: bool                 # action result success and, in ground truth, within tolerance at rest
+    action_success: bool
+    reason: str
+    y_final_tracked: float        # the supervisor's (tracker's) final y
+    y_final: float                # ground truth
+    error_m: float                # ground truth y_final - y_goal
+    dropped: bool
+    at_rest: bool
+    sim_time_s: float             # sim time from goal to result
+    wall_time_s: float
+    phases: list[dict] = field(default_factory=list)
+
+    def as_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+class RegraspSession:
+    def __init__(self, config_path: str | Path, arm: str | None = None,
+                 overrides: Mapping[str, Mapping[str, Any]] | None = None, executor: str = "single",
+                 domain_id: int | None = None, record_dir: str | Path | None = None,
+                 record_storage: str = "mcap", nodes=None, tolerance_m: float = 0.002):
+        ensure_ros_environment()
+        import rclpy
+        from rclpy.action import ActionClient
+
+        from regrasp_bringup.graph import build_graph
+        from regrasp_interfaces.action import Regrasp
+        from regrasp_interfaces.msg import BarGroundTruth, SupervisorStatus
+        from regrasp_interfaces.srv import ResetSim
+
+        self._Regrasp, self._ResetSim = Regrasp, ResetSim
+        self.tolerance_m = tolerance_m
+        self.context = rclpy.Context()
+        if domain_id is None:
+            rclpy.init(context=self.context)
+        else:
+            rclpy.init(context=self.context, domain_id=int(domain_id))
+        self.recorder = None
+        try:
+            self.graph = build_graph(config_path, arm=arm, overrides=overrides, executor=executor,
+                                     context=self.context, nodes=nodes)
+            if record_dir is not None:
+                from regrasp_bringup.recorder_node import RecorderNode
+                self.recorder = RecorderNode(topics=None, bag_dir=str(record_dir), storage=record_storage,
+                                             context=self.context,
+                                             parameter_overrides=[rclpy.parameter.Parameter("use_sim_time", value=True)])
+                self.graph.executor.add_node(self.recorder)
+            self.client = rclpy.create_node("regrasp_client", context=self.context)
+            self.graph.executor.add_node(self.client)
+        except BaseException:
+            rclpy.try_shutdown(context=self.context)
+            raise
+        self.ground_truth = None
+        self.status = None
+        self.phase_log: list[dict] = []
+        self.client.create_subscription(BarGroundTruth, topics.GROUND_TRUTH, self._on_gt, 10)
+        self.client.create_subscription(SupervisorStatus, topics.SUPERVISOR_STATUS, self._on_status, 10)
+        self.reset_client = self.client.create_client(ResetSim, topics.SIM_RESET)
+        self.action = ActionClient(self.client, Regrasp, topics.REGRASP_ACTION)
+        self._closed = False
+
+    # -- observation ------------------------------------------------------------------------
+    def _on_gt(self, msg) -> None:
+        self.ground_truth = msg
+
+    def _on_status(self, msg) -> None:
+        self.status = msg
+        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        if not self.phase_log or self.phase_log[-1]["name"] != msg.phase_name:
+            if self.phase_log:
+                self.phase_log[-1]["end_s"] = t
+            self.phase_log.append({"name": msg.phase_name, "start_s": t, "end_s": math.nan,
+                                   "reason": msg.reason})
+
+    def sim_time(self) -> float:
+        gt = self.ground_truth
+        return math.nan if gt is None else gt.header.stamp.sec + gt.header.stamp.nanosec * 1e-9
+
+    def spin_until(self, predicate, timeout_s: float) -> bool:
+        return self.graph.spin_until(predicate, timeout_s)
+
+    def spin_sim(self, seconds: float, timeout_s: float = 60.0) -> None:
+        """Spin until `seconds` of sim time have passed."""
+        start = self.sim_time()
+        if math.isnan(start):
+            self.spin_until(lambda: self.ground_truth is not None, timeout_s)
+            start = self.sim_time()
+        self.spin_until(lambda: self.sim_time() >= start + seconds, timeout_s)
+
+    # -- commands ---------------------------------------------------------------------------
+    def reset(self, y0: float, timeout_s: float = 30.0) -> None:
+        if not self.spin_until(self.reset_client.service_is_ready, timeout_s):
+            raise RuntimeError("the simulator's reset service did not come up")
+        fut = self.reset_client.call_async(self._ResetSim.Request(y=float(y0)))
+        if not self.spin_until(fut.done, timeout_s):
+            raise RuntimeError("the simulator's reset did not answer")
+        res = fut.result()
+        if not res.success:
+            raise ConfigError(f"simulator reset refused: {res.message}")
+        self.phase_log.clear()
+
+    def send_goal(self, y_goal: float, offset: float = -1.0, timeout_s: float = 30.0):
+        """Send the Regrasp goal; returns the result future."""
+        if not self.spin_until(self.action.server_is_ready, timeout_s):
+            raise RuntimeError("the supervisor's Regrasp action server did not come up")
+        gf = self.action.send_goal_async(self._Regrasp.Goal(y_goal=float(y_goal), offset=float(offset)))
+        if not self.spin_until(gf.done, timeout_s):
+            raise RuntimeError("the Regrasp goal was not answered")
+        self.goal_handle = gf.result()
+        if not self.goal_handle.accepted:
+            raise RuntimeError("the Regrasp goal was rejected")
+        return self.goal_handle.get_result_async()
+
+    def regrasp(self, y0: float, y_goal: float, offset: float = -1.0, timeout_s: float = 300.0,
+                settle_s: float = SETTLE_AFTER_RESULT_S) -> SessionResult:
+        """Reset to y0, regrasp to y_goal, watch the bar `settle_s` more, and judge it on ground truth."""
+        self.reset(y0)
+        self.spin_sim(0.02)
+        wall0 = time.monotonic()
+        t0 = self.sim_time()
+        rf = self.send_goal(y_goal, offset)
+        if not self.spin_until(rf.done, timeout_s):
+            self.goal_handle.cancel_goal_async()
+            self.spin_sim(0.1)
+            raise TimeoutError(f"no Regrasp result within {timeout_s} s of wall time")
+        result = rf.result().result
+        t1 = self.sim_time()
+        self.spin_sim(settle_s)
+        wall = time.monotonic() - wall0
+        gt = self.ground_truth
+        dropped = not gt.in_jaws
+        at_rest = abs(gt.y_dot) <= REST_SPEED
+        error = gt.y - y_goal
+        ok = bool(result.success and not dropped and at_rest and abs(error) <= self.tolerance_m)
+        reason = result.reason
+        if result.success and not ok:
+            reason = (f"ground truth: y = {gt.y:.4f} m, error {error * 1e3:+.2f} mm, "
+                      f"{'dropped' if dropped else 'held'}, {'at rest' if at_rest else 'moving'}")
+        if self.phase_log:
+            self.phase_log[-1]["end_s"] = self.sim_time()
+        return SessionResult(y0=y0, y_goal=y_goal, success=ok, action_success=bool(result.success),
+                             reason=reason, y_final_tracked=result.y_final, y_final=gt.y, error_m=error,
+                             dropped=dropped, at_rest=at_rest, sim_time_s=t1 - t0, wall_time_s=wall,
+                             phases=[dict(p) for p in self.phase_log])
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        import rclpy
+        if self.recorder is not None:
+            self.recorder.close()
+        self.graph.shutdown()
+        rclpy.try_shutdown(context=self.context)
+
+    def __enter__(self) -> "RegraspSession":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
