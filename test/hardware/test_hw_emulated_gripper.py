@@ -10,13 +10,10 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-import regrasp_common.config  # noqa: F401
 from regrasp_common import topics
 from regrasp_common.qos import CONTROL
-from regrasp_common.sections.hardware import Hardware
 from regrasp_hardware.dynamixel import bus as dxl_bus
-from regrasp_hardware.emulated_gripper import (HARDWARE_JOINT_STATES, SIM_GRIPPER_COMMANDS, SIM_REMAP_ARGS,
-                                               EmulatedGripperBus, driver_parameter_overrides)
+from regrasp_hardware.emulated_gripper import HARDWARE_JOINT_STATES, SIM_GRIPPER_COMMANDS, SIM_REMAP_ARGS
 
 pytestmark = pytest.mark.ros
 
@@ -28,19 +25,35 @@ def spin_until(ex, cond, timeout=5.0):
     return cond()
 
 
-def test_remap_names_the_sim_topic():
-    assert SIM_REMAP_ARGS[-1] == f"{topics.GRIPPER_COMMANDS}:={SIM_GRIPPER_COMMANDS}"
+def test_the_remap_moves_a_node_s_jaw_command_subscription_to_the_sim_topic(ros_context):
+    """What the simulator node gets: its /gripper_controller/commands subscription listens on
+    /sim/gripper_controller/commands, so only the bridge's torques reach it."""
+    sim_like = Node("sim_like", context=ros_context, cli_args=SIM_REMAP_ARGS)
+    got = []
+    sim_like.create_subscription(Float64MultiArray, topics.GRIPPER_COMMANDS, got.append, CONTROL)
+    probe = Node("remap_probe", context=ros_context)
+    to_sim = probe.create_publisher(Float64MultiArray, SIM_GRIPPER_COMMANDS, CONTROL)
+    direct = probe.create_publisher(Float64MultiArray, topics.GRIPPER_COMMANDS, CONTROL)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(sim_like)
+    ex.add_node(probe)
+    try:
+        assert spin_until(ex, lambda: to_sim.get_subscription_count() > 0)
+        assert direct.get_subscription_count() == 0
+        to_sim.publish(Float64MultiArray(data=[1.0, 2.0]))
+        assert spin_until(ex, lambda: got) and list(got[0].data) == [1.0, 2.0]
+    finally:
+        ex.shutdown()
+        sim_like.destroy_node()
+        probe.destroy_node()
 
 
 def test_torques_and_jaw_states_travel_through_the_bus(ros_context):
-    from regrasp_hardware.dynamixel_gripper_node import DynamixelGripperNode
-    from regrasp_hardware.emulated_gripper_bridge_node import EmulatedGripperBridgeNode
-
+    from regrasp_hardware.emulated_gripper import EmulatedGripperRig
     old = dxl_bus.dynamixel_sdk.port_handler.LATENCY_TIMER
-    emu = EmulatedGripperBus(Hardware()).start()
-    driver = DynamixelGripperNode(context=ros_context, parameter_overrides=driver_parameter_overrides(emu.port) + [
+    rig = EmulatedGripperRig(ros_context, parameter_overrides=[
         Parameter("hardware.packet_latency", Parameter.Type.DOUBLE, 0.01)])
-    bridge = EmulatedGripperBridgeNode(emu, context=ros_context)
+    emu, driver, bridge = rig.emulated, rig.driver, rig.bridge
     fake_sim = Node("fake_sim", context=ros_context)
     sim_cmds, hw_js = [], []
     fake_sim.create_subscription(Float64MultiArray, SIM_GRIPPER_COMMANDS, sim_cmds.append, CONTROL)
@@ -70,8 +83,6 @@ def test_torques_and_jaw_states_travel_through_the_bus(ros_context):
         assert spin_until(ex, lambda: list(sim_cmds[-1].data) == [0.0, 0.0])
     finally:
         ex.shutdown()
-        driver.close()
-        for n in (driver, bridge, fake_sim):
-            n.destroy_node()
-        emu.close()
+        fake_sim.destroy_node()
+        rig.close()
         dxl_bus.dynamixel_sdk.port_handler.LATENCY_TIMER = old
