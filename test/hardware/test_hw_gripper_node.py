@@ -161,3 +161,11 @@ def test_a_full_regrasp_cycle_of_commands_reaches_the_bus(regrasp_run, rig, ros_
     finally:
         ex.remove_node(driver)
         driver.destroy_node()
+
+
+def test_a_port_that_cannot_be_opened_is_a_config_error_naming_it(ros_context):
+    from regrasp_common.config import ConfigError
+    from regrasp_hardware.dynamixel_gripper_node import DynamixelGripperNode
+    with pytest.raises(ConfigError, match="/dev/no-such-port"):
+        DynamixelGripperNode(context=ros_context, parameter_overrides=[
+            Parameter("hardware.gripper_port", Parameter.Type.STRING, "/dev/no-such-port")])

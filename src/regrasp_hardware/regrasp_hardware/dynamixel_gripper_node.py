@@ -21,6 +21,7 @@ from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 
 from regrasp_common import topics
+from regrasp_common.config import ConfigError
 from regrasp_common.node_main import run_node
 from regrasp_common.params import declare_section
 from regrasp_common.qos import CONTROL
@@ -44,9 +45,11 @@ class DynamixelGripperNode(Node):
         try:
             self.core.start()
         except (DynamixelCommError, DynamixelServoError) as exc:
-            self.get_logger().fatal(f"cannot start the gripper on {self.hw.gripper_port}: {exc}")
             self.core.close()
-            raise
+            # a wrong port, id or baud rate: refused at start like any bad setting (exit 2)
+            raise ConfigError(f"cannot start the gripper with hardware.gripper_port = "
+                              f"{self.hw.gripper_port!r}, gripper_ids = {list(self.hw.gripper_ids)}, "
+                              f"gripper_baudrate = {self.hw.gripper_baudrate}: {exc}") from exc
         self.get_logger().info(
             f"gripper servos {self.hw.gripper_ids} on {self.hw.gripper_port} at {self.hw.gripper_baudrate} "
             f"bit/s: current control, limit {self.hw.current_limit} A, watchdog {self.hw.bus_watchdog} s")
