@@ -191,11 +191,13 @@ def make_executor(kind: str, context):
 
 def build_graph(config_path: str | Path, arm: str | None = "planar3",
                 overrides: Mapping[str, Mapping[str, Any]] | None = None, executor: str = "single",
-                context=None, nodes: tuple[str, ...] | list[str] | None = None) -> Graph:
+                context=None, nodes: tuple[str, ...] | list[str] | None = None,
+                remaps: Mapping[str, list[str]] | None = None) -> Graph:
     """Create the graph's nodes (all, or those named in `nodes`) in one executor.
 
     overrides: {node name or "*": {parameter: value}}, applied after the config file.
     context: an initialised rclpy Context to use; None makes (and later shuts down) one.
+    remaps: {node name: ["from:=to", ...]}, remapping rules as after `--ros-args -r`.
     Raises ConfigError, before any node exists, for a bad file, arm, executor or node name.
     """
     cfg = check_config(config_path)
@@ -224,8 +226,10 @@ def build_graph(config_path: str | Path, arm: str | None = "planar3",
                 skipped.append(spec.name)
                 continue
             params = [Parameter(k, value=v) for k, v in node_parameters(spec.name, arm, overrides, cfg).items()]
-            node = cls(context=context, cli_args=["--ros-args", "--params-file", str(cfg)],
-                       parameter_overrides=params)
+            cli = ["--ros-args", "--params-file", str(cfg)]
+            for rule in (remaps or {}).get(spec.name, []):
+                cli += ["-r", rule]
+            node = cls(context=context, cli_args=cli, parameter_overrides=params)
             built[spec.name] = node
             ex.add_node(node)
     except BaseException:

@@ -174,7 +174,10 @@ def summarize(series: RunSeries, tolerance_m: float = DEFAULT_TOLERANCE_M) -> di
     final_phase = phases[-1]["name"] if phases else None
     aborted = bool(phases) and phases[-1]["phase"] == PHASE_ABORT
     if len(gt):
-        dropped = not bool(np.all(gt.array("in_jaws").astype(bool)))
+        # Dropped: the bar is out of the jaws at the end (ground truth's in_jaws: 0 <= y <= L and the
+        # pads touch it). The pads may lose touch for a moment in free flight, when the toss opens them
+        # to f_min: that alone is no drop.
+        dropped = not bool(gt.array("in_jaws")[-1])
     elif aborted:
         dropped = "drop" in phases[-1]["reason"].lower()
     else:

@@ -21,6 +21,23 @@ from regrasp_common.ros_env import ensure_ros_environment
 SETTLE_AFTER_RESULT_S = 0.5
 # A bar slower than this relative to the jaws, in ground truth, counts as at rest (m/s).
 REST_SPEED = 1e-3
+# How the jaws are driven: the simulator's own torque input, or through the Dynamixel driver on an
+# emulated Protocol 2.0 bus (regrasp_hardware.emulated_gripper) whose motor currents drive the sim.
+HARDWARE_GRIPPERS = ("none", "emulated")
+
+
+def _emulated_gripper_rig(config_path, context):
+    """The Dynamixel driver on an emulated bus and the bridge that turns its currents into sim torques."""
+    from rclpy.parameter import Parameter
+
+    from regrasp_common.config import load_config
+    from regrasp_common.sections.hardware import Hardware
+    from regrasp_hardware.emulated_gripper import EmulatedGripperRig
+
+    sim = load_config(config_path, sections=("sim",)).sim
+    return EmulatedGripperRig(context, hardware=Hardware(jaw_lever_arm=sim.jaw_lever_arm),
+                              cli_args=["--ros-args", "--params-file", str(config_path)],
+                              parameter_overrides=[Parameter("use_sim_time", value=True)])
 
 
 @dataclass
@@ -48,7 +65,8 @@ class RegraspSession:
     def __init__(self, config_path: str | Path, arm: str | None = None,
                  overrides: Mapping[str, Mapping[str, Any]] | None = None, executor: str = "single",
                  domain_id: int | None = None, record_dir: str | Path | None = None,
-                 record_storage: str = "mcap", nodes=None, tolerance_m: float = 0.002):
+                 record_storage: str = "mcap", nodes=None, tolerance_m: float = 0.002,
+                 hardware_gripper: str = "none"):
         ensure_ros_environment()
         import rclpy
         from rclpy.action import ActionClient
@@ -58,6 +76,8 @@ class RegraspSession:
         from regrasp_interfaces.msg import BarGroundTruth, SupervisorStatus
         from regrasp_interfaces.srv import ResetSim
 
+        if hardware_gripper not in HARDWARE_GRIPPERS:
+            raise ConfigError(f"hardware gripper {hardware_gripper!r} is not one of {', '.join(HARDWARE_GRIPPERS)}")
         self._Regrasp, self._ResetSim = Regrasp, ResetSim
         self.tolerance_m = tolerance_m
         self.context = rclpy.Context()
@@ -66,9 +86,18 @@ class RegraspSession:
         else:
             rclpy.init(context=self.context, domain_id=int(domain_id))
         self.recorder = None
+        self.rig = None
+        remaps = {}
+        if hardware_gripper == "emulated":
+            from regrasp_hardware.emulated_gripper import SIM_REMAP_RULE
+            remaps = {"sim": [SIM_REMAP_RULE]}
         try:
             self.graph = build_graph(config_path, arm=arm, overrides=overrides, executor=executor,
-                                     context=self.context, nodes=nodes)
+                                     context=self.context, nodes=nodes, remaps=remaps)
+            if hardware_gripper == "emulated":
+                self.rig = _emulated_gripper_rig(config_path, self.context)
+                for n in self.rig.nodes:
+                    self.graph.executor.add_node(n)
             if record_dir is not None:
                 from regrasp_bringup.recorder_node import RecorderNode
                 self.recorder = RecorderNode(topics=None, bag_dir=str(record_dir), storage=record_storage,
@@ -180,6 +209,10 @@ class RegraspSession:
         import rclpy
         if self.recorder is not None:
             self.recorder.close()
+        if self.rig is not None:
+            for n in self.rig.nodes:
+                self.graph.executor.remove_node(n)
+            self.rig.close()
         self.graph.shutdown()
         rclpy.try_shutdown(context=self.context)
 

@@ -1,0 +1,61 @@
+"""A strip of camera frames of a recorded run, like the paper's Figs. 3 and 10 (ROS-free)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from regrasp_common import topics
+
+# Phases whose first frame goes into the strip, in the order of a regrasp.
+# Columns of each frame kept in the strip, as fractions of the width.
+CROP = (0.3, 0.7)
+STRIP_PHASES = ("impulse", "energy_pumping", "release_brake", "free_flight", "catch", "slide", "hold", "done")
+
+
+def _image_array(msg) -> np.ndarray:
+    h, w, step = int(msg.height), int(msg.width), int(msg.step)
+    data = np.frombuffer(bytes(msg.data), dtype=np.uint8)
+    rows = data[: h * step].reshape(h, step)[:, : w * 3]
+    img = rows.reshape(h, w, 3)
+    return img if msg.encoding == "rgb8" else img[:, :, ::-1]
+
+
+def write_frame_strip(bag_path: str | Path, phases: list[dict], out_png: str | Path,
+                      image_topic: str = topics.CAMERA_IMAGE) -> Path | None:
+    """The first camera frame at or after the start of each phase, side by side, labelled."""
+    import cv2
+
+    from regrasp_bringup.bags import open_bag
+
+    wanted = [(p["name"], float(p["start_s"])) for p in phases if p.get("name") in STRIP_PHASES]
+    if not wanted:
+        return None
+    picked: list[tuple[str, np.ndarray]] = []
+    with open_bag(bag_path) as bag:
+        if image_topic not in bag.topics:
+            return None
+        i = 0
+        for m in bag.messages([image_topic]):
+            msg = bag.deserialize(m)
+            t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+            while i < len(wanted) and t >= wanted[i][1]:
+                picked.append((wanted[i][0], _image_array(msg).copy()))
+                i += 1
+            if i == len(wanted):
+                break
+    if not picked:
+        return None
+    tiles = []
+    for name, img in picked:
+        # The bar hangs in the middle of the eye-in-hand view: keep the middle of each frame.
+        w = img.shape[1]
+        tile = cv2.cvtColor(img[:, int(w * CROP[0]):int(w * CROP[1])], cv2.COLOR_RGB2BGR)
+        cv2.putText(tile, name.replace("_", " "), (4, 14), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (255, 255, 255), 1,
+                    cv2.LINE_AA)
+        tiles.append(tile)
+    strip = np.hstack(tiles)
+    out = Path(out_png)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    cv2.imwrite(str(out), strip)
+    return out

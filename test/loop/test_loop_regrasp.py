@@ -1,0 +1,110 @@
+"""End-to-end regrasps in the simulator with every node in the loop and the tracker as the only
+source of y: in one process (the demo's path) and as one process per node (as launch would).
+Judged on the simulator's ground truth, which no controller sees."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from regrasp_bringup.session import RegraspSession
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SIM_PAPER = os.path.join(REPO, "config", "sim_paper.yaml")
+MANIPULATOR_H = os.path.join(REPO, "config", "manipulator_h.yaml")
+TOLERANCE = 0.002
+REGRASP = [sys.executable, "-m", "regrasp_bringup.cli"]
+
+
+def assert_regrasped(result, y_goal):
+    assert result.action_success, result.reason
+    assert not result.dropped and result.at_rest
+    assert abs(result.y_final - y_goal) <= TOLERANCE, result
+    assert result.success
+
+
+@pytest.mark.slow
+def test_demo_regrasps_the_paper_case_and_writes_its_report(tmp_path):
+    """`regrasp demo` with no options: 0.05 -> 0.2 m on the 0.4 m bar, 3-DOF arm, bag + report."""
+    out = tmp_path / "demo"
+    proc = subprocess.run(REGRASP + ["demo", "--out", str(out)], cwd=REPO, capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
+    s = json.loads((out / "summary.json").read_text())
+    for key in ("y0", "y_goal", "y_final", "error_m", "success", "dropped", "regrasp_time_s",
+                "max_normal_force_n", "phases"):
+        assert key in s, key
+    assert s["success"] is True and s["dropped"] is False
+    assert s["y0"] == pytest.approx(0.05) and s["y_goal"] == pytest.approx(0.2)
+    assert abs(s["error_m"]) <= TOLERANCE
+    names = [p["name"] for p in s["phases"]]
+    for phase in ("impulse", "energy_pumping", "release_brake", "free_flight", "catch", "slide", "hold", "done"):
+        assert phase in names, names
+    assert all(p["end_s"] >= p["start_s"] for p in s["phases"])
+    # The tracker, not ground truth, fed the supervisor: the two agree to a few millimetres.
+    assert s["tracking_error_rms_m"] < 0.002
+    for png in ("y.png", "energy.png", "gripper_accel.png", "normal_force.png"):
+        assert (out / "plots" / png).stat().st_size > 1000
+    assert (out / "frames.png").stat().st_size > 1000
+    assert (out / "bag" / "metadata.yaml").exists()
+
+
+@pytest.mark.slow
+def test_in_process_graph_regrasps_down_and_the_experiment_case():
+    """The downward case (no toss) and the hardware experiment's bar, in one session each."""
+    with RegraspSession(SIM_PAPER, arm="planar3") as s:
+        r = s.regrasp(0.3, 0.12)
+        assert_regrasped(r, 0.12)
+        names = [p["name"] for p in r.phases]
+        assert "impulse" not in names and "free_flight" not in names and "slide" in names
+    with RegraspSession(MANIPULATOR_H, arm="planar3") as s:
+        assert_regrasped(s.regrasp(0.09, 0.11), 0.11)
+
+
+@pytest.mark.slow
+def test_iiwa_regrasps_the_paper_case():
+    with RegraspSession(SIM_PAPER, arm="iiwa") as s:
+        assert_regrasped(s.regrasp(0.05, 0.2), 0.2)
+
+
+@pytest.mark.slow
+def test_graph_as_separate_processes_regrasps():
+    """One process per node over DDS on this host; the test process is only the action client."""
+    from regrasp_bringup.launcher import Launcher, processes_of
+    launcher = Launcher(SIM_PAPER, arm="planar3", grace=5.0)
+    launcher.start()
+    try:
+        with RegraspSession(SIM_PAPER, nodes=()) as s:
+            r = s.regrasp(0.05, 0.2, timeout_s=240)
+        assert_regrasped(r, 0.2)
+        assert not launcher.exited(), launcher.exited()
+    finally:
+        codes = launcher.stop()
+    assert not processes_of(launcher.launch_id)
+    assert all(c == 0 for c in codes.values()), codes
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--yd", "0.5"], "--yd = 0.5"),
+    (["--y0", "nan"], "--y0 = nan"),
+    (["--config", "no/such.yaml"], "no/such.yaml"),
+])
+def test_demo_refuses_bad_input_with_exit_2(tmp_path, argv, needle):
+    out = tmp_path / "out"
+    proc = subprocess.run(REGRASP + ["demo", "--out", str(out)] + argv, cwd=REPO, capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 2, proc.stderr
+    assert needle in proc.stderr
+    assert not out.exists()     # refused before anything moved or was written
+
+
+def test_demo_refuses_a_config_typo(tmp_path):
+    bad = tmp_path / "typo.yaml"
+    bad.write_text(open(SIM_PAPER).read().replace("    energy:\n      offset:", "    energy:\n      ofset:"))
+    proc = subprocess.run(REGRASP + ["demo", "--config", str(bad), "--out", str(tmp_path / "o")], cwd=REPO,
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert "energy.ofset" in proc.stderr and "energy.offset" in proc.stderr
