@@ -91,3 +91,4 @@
       scale_memory: 0.5
       scale_filter_window: 20
       publish_debug_image: false
+      reliable_images: true   # lockstep sim: every frame, repeatable under load

@@ -12,3 +12,7 @@ SENSOR_PUBLISHER = QoSProfile(depth=5, history=HistoryPolicy.KEEP_LAST,
 CONTROL = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST,
                      reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.VOLATILE)
+# A sensor stream read in lockstep simulation, where no frame may be lost however loaded the host.
+RELIABLE_SENSOR = QoSProfile(depth=50, history=HistoryPolicy.KEEP_LAST,
+                             reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.VOLATILE)

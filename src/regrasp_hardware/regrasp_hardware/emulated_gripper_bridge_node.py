@@ -27,10 +27,18 @@ class EmulatedGripperBridgeNode(Node):
         self.joint_names = list(emulated.hw.joint_names)
         self.sim_pub = self.create_publisher(Float64MultiArray, sim_commands_topic, CONTROL)
         self.create_subscription(JointState, sim_joint_states_topic, self._on_joint_states, CONTROL)
+        self._closed = False
         emulated.add_goal_listener(self._on_goal)
 
     def _on_goal(self, torques: list[float]) -> None:
+        # Runs on the emulator's thread, which may still answer the driver's last writes
+        # (torque off at shutdown) after this node is closed.
+        if self._closed:
+            return
         self.sim_pub.publish(Float64MultiArray(data=[float(t) for t in torques]))
+
+    def close(self) -> None:
+        self._closed = True
 
     def _on_joint_states(self, msg: JointState) -> None:
         index = {n: k for k, n in enumerate(msg.name)}

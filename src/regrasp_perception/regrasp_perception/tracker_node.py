@@ -60,7 +60,8 @@ class TrackerNode(Node):
         self.state_pub = self.create_publisher(ObjectState, topics.OBJECT_STATE, qos.CONTROL)
         self.debug_pub = (self.create_publisher(Image, topics.TRACKER_DEBUG_IMAGE, qos.SENSOR_PUBLISHER)
                           if self.config.publish_debug_image else None)
-        self.create_subscription(Image, topics.CAMERA_IMAGE, self.on_image, qos.SENSOR_DATA)
+        image_qos = qos.RELIABLE_SENSOR if self.config.reliable_images else qos.SENSOR_DATA
+        self.create_subscription(Image, topics.CAMERA_IMAGE, self.on_image, image_qos)
         self.create_subscription(CameraInfo, topics.CAMERA_INFO, self.on_camera_info, qos.SENSOR_DATA)
         self.camera_info: CameraInfo | None = None
         # Time spent inside on_image for the latest frame (conversion, estimation, publish), s.

@@ -48,6 +48,9 @@ class Tracker:
                                 hi=100000, default=4)
     publish_debug_image: bool = spec("Publish an annotated image on /regrasp/tracker/debug_image",
                                      default=False)
+    reliable_images: bool = spec("Subscribe to the images reliably (every frame, for a lockstep simulation "
+                                 "that must be repeatable under load) instead of best effort (a live camera: "
+                                 "the newest frame wins)", default=False)
 
     def check(self, cfg) -> None:
         from regrasp_common.config import ConfigError
