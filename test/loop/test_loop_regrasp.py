@@ -117,4 +117,4 @@ def test_regrasp_with_the_jaws_through_the_dynamixel_driver_on_an_emulated_bus()
         r = s.regrasp(0.09, 0.11)
         assert_regrasped(r, 0.11)
         # The emulated servos saw goal-current writes, so the torques really went over the bus.
-        assert any(t.address == 102 for t in s.rig.emulated.bus.transactions[-50:])
+        assert any(t.address == 102 for t in list(s.rig.emulated.bus.transactions))

@@ -24,6 +24,8 @@ REST_SPEED = 1e-3
 # How the jaws are driven: the simulator's own torque input, or through the Dynamixel driver on an
 # emulated Protocol 2.0 bus (regrasp_hardware.emulated_gripper) whose motor currents drive the sim.
 HARDWARE_GRIPPERS = ("none", "emulated")
+EMULATED_BUS_WATCHDOG_S = 1.0
+EMULATED_MAX_COMM_FAILURES = 10
 
 
 def _emulated_gripper_rig(config_path, context):
@@ -35,9 +37,16 @@ def _emulated_gripper_rig(config_path, context):
     from regrasp_hardware.emulated_gripper import EmulatedGripperRig
 
     sim = load_config(config_path, sections=("sim",)).sim
-    return EmulatedGripperRig(context, hardware=Hardware(jaw_lever_arm=sim.jaw_lever_arm),
+    # A lockstep simulation runs slower than real time, and a loaded host pauses it now and then:
+    # the emulated servos' bus watchdog (wall time, like a real servo's) gets a wider margin than
+    # on hardware, so a pause of the simulation is not taken for a dead driver.
+    emulated = {"jaw_lever_arm": sim.jaw_lever_arm, "bus_watchdog": EMULATED_BUS_WATCHDOG_S,
+                "max_comm_failures": EMULATED_MAX_COMM_FAILURES}
+    params = [Parameter("use_sim_time", value=True)] + [Parameter(f"hardware.{k}", value=v)
+                                                        for k, v in emulated.items()]
+    return EmulatedGripperRig(context, hardware=Hardware(**emulated),
                               cli_args=["--ros-args", "--params-file", str(config_path)],
-                              parameter_overrides=[Parameter("use_sim_time", value=True)])
+                              parameter_overrides=params)
 
 
 @dataclass
