@@ -28,6 +28,9 @@ class Energy:
                                     lo=0.0, lo_open=True, hi=0.5, default=1e-4)
     max_duration: float = spec("Longest impulse + energy pumping before the toss is aborted", unit="s",
                                lo=0.0, lo_open=True, hi=30.0, default=3.0)
+    min_pump_rate: float = spec("regrasp variant: the law (14)'s initial rate Gamma (E'_d - E_o) is raised to at least "
+                                "this (a small toss, goal just above the start, would otherwise pump for seconds)",
+                                unit="1/s", lo=0.0, hi=1e4, default=15.0)
 
     def check(self, cfg) -> None:
         if self.delta <= G:
@@ -62,6 +65,9 @@ class Clqr:
     r: float = spec("LQR input weight R of eq. (22)", lo=0.0, lo_open=True)
     f_min: float = spec("Minimal friction force f_min of the clipped law (28), also used in free flight", unit="N",
                         lo=0.0, hi=100.0)
+    integral_gain: float = spec("regrasp variant: integral action on y - y_d while the bar sticks above the goal in "
+                                "the slide (removes the rest offset (g/k1) dm of a mass or friction error; 0: off)",
+                                unit="N/(m s)", lo=0.0, hi=1e5, default=100.0)
 
     def check(self, cfg) -> None:
         if self.q[0] <= 0.0:
@@ -98,6 +104,14 @@ class Loop:
     control_rate: float = spec("Rate of the supervisor's control loop", unit="Hz", lo=1.0, hi=10000.0)
     object_state_rate: float = spec("Rate of the object state (camera); the discrete-time LQR is designed for it",
                                     unit="Hz", lo=1.0, hi=10000.0, default=200.0)
+    object_state_noise: float = spec("regrasp variant: standard deviation of the camera's y the controller's state "
+                                     "filter assumes", unit="m", lo=0.0, lo_open=True, hi=0.05, default=0.0005)
+    filter_accel_noise: float = spec("regrasp variant: the state filter's white acceleration noise (motion its "
+                                     "friction model does not explain)", unit="m/s^2/sqrt(Hz)", lo=0.0, lo_open=True,
+                                     hi=1e3, default=0.1)
+    filter_bias_noise: float = spec("regrasp variant: random walk of the state filter's acceleration bias (how fast "
+                                    "the nominal model's error, e.g. of the mass, may change)", unit="m/s^3/sqrt(Hz)",
+                                    lo=0.0, lo_open=True, hi=1e4, default=3.0)
 
 
 @dataclass(frozen=True)

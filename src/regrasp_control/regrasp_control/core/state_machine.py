@@ -19,6 +19,7 @@ import math
 from dataclasses import dataclass
 
 from regrasp_control.core import clqr as clqr_mod
+from regrasp_control.core.estimator import AT_REST, NO_BIAS, BarStateFilter
 from regrasp_control.core.energy import (EnergyToss, compensated_goal_energy, energy, goal_energy,
                                          needs_toss, release_velocity)
 from regrasp_control.core.friction import (G, friction_force, net_tangential_force,
@@ -52,6 +53,12 @@ REST_SPEED = 1e-3
 # answers one period late (it does: command -> joint drive -> encoder), and its limit cycle shakes
 # the bar loose in the jaws; five periods are stable for up to two periods of delay.
 BRAKE_SETTLE_PERIODS = 5.0
+# The slide's integral action runs while the (filtered) bar is slower than this downward: stuck or
+# creeping above the goal, not sliding on its own (the filter's y_dot is good to a few cm/s), m/s.
+INTEGRAL_SPEED = 0.05
+# With the integral action the settle rule holds a bar at rest only within this fraction of the goal
+# tolerance (further up the integral keeps lowering f until it slides on).
+SETTLE_ACCEPT_FRACTION = 0.5
 
 
 @dataclass(frozen=True)
@@ -112,12 +119,20 @@ class ControllerOptions:
     # is noise and f_N is taken from the static branch of (7), not cut to the f_min floor.
     slide_up_is_noise: bool = True
     predict_latency: bool = True          # advance (y, y_dot) by y_dot (t - stamp) in the slide
+    # (y, y_dot) from the controller's Kalman filter on the camera's y and its own inputs (estimator.py)
+    # instead of the tracker's differentiated y_dot, from the start of the regrasp on.
+    filter_state: bool = True
+    slide_integral: bool = True           # integral action on y - y_d while the bar sticks above the goal
+    goal_clamp: bool = True               # clamp (HOLD) the moment the bar is about to pass below y_d
+    scale_energy_gain: bool = True        # Gamma raised to energy.min_pump_rate / (E'_d - E_o) for small tosses
 
 
 PRESETS: dict[str, ControllerOptions] = {
     "paper": ControllerOptions(name="paper", hold_force_as_printed=True, hold_safety_factor=1.0,
                                one_sided_catch=False, compensate_toss_loss=False, discrete_lqr=False,
-                               terminal_hold=False, slide_up_is_noise=False, predict_latency=False),
+                               terminal_hold=False, slide_up_is_noise=False, predict_latency=False,
+                               filter_state=False, slide_integral=False, goal_clamp=False,
+                               scale_energy_gain=False),
     "regrasp": ControllerOptions(name="regrasp"),
     "open_loop": ControllerOptions(name="open_loop", open_loop_toss=True),
 }
@@ -167,6 +182,11 @@ class ControllerParams:
     slide_timeout: float
     end_margin: float
     open_loop_accel: float
+    integral_gain: float = 0.0
+    object_state_noise: float = 0.0005
+    filter_accel_noise: float = 0.1
+    filter_bias_noise: float = 3.0
+    min_pump_rate: float = 0.0
 
     @classmethod
     def from_config(cls, cfg) -> "ControllerParams":
@@ -187,7 +207,10 @@ class ControllerParams:
                    hold_tolerance=s.hold_tolerance, rest_speed=s.rest_speed,
                    settle_time=s.settle_time, hold_time=s.hold_time, slide_timeout=s.slide_timeout,
                    end_margin=s.end_margin,
-                   open_loop_accel=ctl.open_loop_accel if ctl is not None else 20.0)
+                   open_loop_accel=ctl.open_loop_accel if ctl is not None else 20.0,
+                   integral_gain=q.integral_gain, object_state_noise=lp.object_state_noise,
+                   filter_accel_noise=lp.filter_accel_noise, filter_bias_noise=lp.filter_bias_noise,
+                   min_pump_rate=e.min_pump_rate)
 
 
 @dataclass
@@ -205,6 +228,10 @@ class _Run:
     catch_armed: bool = False
     rest_since: float = math.nan
     clqr: clqr_mod.ClippedLqr | None = None
+    filter: BarStateFilter | None = None
+    integral: float = 0.0                 # of y - y_d over the slide's rest periods, m s
+    rest_y: float = math.nan              # filtered y when the bar was last seen moving (settle rule)
+    clamped_at_rest: bool = False         # the filter has pinned the bar at rest under a clamp
 
 
 class RegraspController:
@@ -340,7 +367,36 @@ class RegraspController:
                                            f"supervision.tracking_timeout {self.p.tracking_timeout} s")
             return self.safe_hold_command(m)
         handler = _HANDLERS[self._phase]
-        return handler(self, run, m)
+        if run.filter is None:
+            return handler(self, run, m)
+        if m.object_valid:
+            run.filter.update(m.object_stamp, m.y)
+        y_f, y_dot_f = run.filter.estimate(m.t)
+        cmd = handler(self, run, dataclasses.replace(m, y=y_f, y_dot=y_dot_f))
+        self._filter_input(run, m, cmd, y_dot_f)
+        return cmd
+
+    def _filter_input(self, run: _Run, m: Measurement, cmd: Command, y_dot: float) -> None:
+        """Tell the state filter the joint's model acceleration u = (f + f_t)/m under this command."""
+        p = self.p
+        if self._phase in (Phase.IMPULSE, Phase.ENERGY_PUMPING):
+            # held with the no-slip force (9) since the start: it sticks
+            run.filter.set_input(m.t, 0.0, AT_REST)
+            return
+        f_t = net_tangential_force(p.mass, cmd.accel)
+        if self._phase not in _CLAMPED:
+            run.clamped_at_rest = False
+        elif run.clamped_at_rest and abs(f_t) <= p.mu * cmd.normal_force:
+            # stopped under a clamp that holds it: it stays (camera noise must not set it moving)
+            run.filter.set_input(m.t, 0.0, AT_REST)
+            return
+        event = 0
+        if abs(y_dot) <= p.epsilon and abs(f_t) <= p.mu * cmd.normal_force:
+            if self._phase in _CLAMPED:
+                run.clamped_at_rest = True    # clamped with a force that holds it: at rest, exactly
+            event = NO_BIAS                   # the model says it sticks: y'' = 0, no model error
+        f = friction_force(cmd.normal_force, y_dot, f_t, p.mu, p.nu, p.epsilon)
+        run.filter.set_input(m.t, (f + f_t) / p.mass, event)
 
     # ---- phases ----------------------------------------------------------------------------------
     def _begin(self, m: Measurement) -> Command:
@@ -357,13 +413,18 @@ class RegraspController:
         self._pending = None
         run = self._run = _Run(y_goal=y_goal, offset=offset, t_start=m.t, y_start=m.y)
         p = self.p
+        if self.options.filter_state:
+            # the jaws hold the bar: it is at rest relative to them
+            run.filter = BarStateFilter(p.object_state_noise, p.filter_accel_noise, p.filter_bias_noise)
+            run.filter.start(m.object_stamp, m.y, 0.0)
+            run.filter.set_input(m.t, 0.0)
         run.clqr = clqr_mod.ClippedLqr(mass=p.mass, k1=self.gains[0], k2=self.gains[1], y_goal=y_goal,
                                        f_min=p.f_min, mu=p.mu, nu=p.nu, epsilon=p.epsilon,
                                        max_normal_force=p.max_normal_force)
         if not needs_toss(m.y, y_goal):
             self._go(m.t, Phase.SLIDE, f"goal y_d = {y_goal:.4f} m is not above the start y_o = {m.y:.4f} m: "
                                        "lower potential energy, toss skipped")
-            return self._slide(run, m)
+            return self._slide(run, m if run.filter is None else dataclasses.replace(m, y_dot=0.0))
         # The catch point y'_d = y_d + lambda, kept inside the bar (near its end the offset shrinks).
         run.y_catch = min(y_goal + offset, p.length - max(p.end_margin, 0.5 * (p.length - y_goal)))
         run.y_catch = max(run.y_catch, y_goal)
@@ -371,7 +432,12 @@ class RegraspController:
             e_goal = compensated_goal_energy(p.mass, m.y, run.y_catch, p.f_min, p.brake_accel)
         else:
             e_goal = goal_energy(p.mass, run.y_catch, 0.0)
-        run.toss = EnergyToss(mass=p.mass, y_start=m.y, goal_energy=e_goal, delta=p.delta, gamma=p.gamma,
+        gamma = p.gamma
+        gap0 = e_goal - energy(p.mass, m.y, 0.0)
+        if self.options.scale_energy_gain and gap0 > 0.0:
+            # (14) grows y_w_dot at the rate Gamma (E'_d - E): for a small gap that takes seconds
+            gamma = max(gamma, p.min_pump_rate / gap0)
+        run.toss = EnergyToss(mass=p.mass, y_start=m.y, goal_energy=e_goal, delta=p.delta, gamma=gamma,
                               impulse_duration=p.impulse_duration, release_tolerance=p.release_tolerance)
         if self.options.open_loop_toss:
             v = release_velocity(m.y, run.y_catch, p.mass, p.f_min, p.brake_accel)
@@ -477,9 +543,21 @@ class RegraspController:
                                            f"[{lo:.4f}, {hi:.4f}] m")
             return self.safe_hold_command(m)
         y, y_dot = m.y, m.y_dot
-        if self.options.predict_latency:
+        if self.options.predict_latency and run.filter is None:   # the filter predicts to m.t itself
             y += y_dot * max(0.0, m.t - m.object_stamp)
+        if self.options.goal_clamp and y - self._clamp_stop_distance(y_dot) <= run.y_goal:
+            # The semi-active joint cannot lift the bar back: clamp before it passes below y_d
+            # (the cLQR's rest point is off y_d by (g/k1) dm under a mass error).
+            self._go(m.t, Phase.HOLD, f"about to pass the goal at y = {y:.4f} m, y_dot = {y_dot:.4f} m/s: "
+                                      f"clamp, firm static hold")
+            return self._hold(run, m)
         f, clipped = run.clqr.force(y, y_dot)
+        if self.options.slide_integral and p.integral_gain > 0.0 and not clipped:
+            # Stuck above the goal (the rest offset of a heavier-gripping / lighter bar): the integral
+            # of the error lowers f until the bar slides on; frozen while it slides.
+            if y_dot >= -INTEGRAL_SPEED and y > run.y_goal:
+                run.integral += (y - run.y_goal) * p.control_period
+            f = max(f - p.integral_gain * run.integral, p.f_min)
         if self.options.slide_up_is_noise and y_dot > p.epsilon:
             y_dot = 0.0
         f_n = run.clqr.normal_force(f, y_dot)
@@ -493,18 +571,26 @@ class RegraspController:
 
     def _settle_check(self, run: _Run, m: Measurement) -> Command | None:
         p = self.p
-        if abs(m.y_dot) <= p.rest_speed:
+        if run.filter is not None:
+            # At rest: the filtered y has not drifted more than rest_speed * settle_time since
+            # rest_since (its instantaneous y_dot is too noisy for a threshold near epsilon).
+            if math.isnan(run.rest_since) or abs(m.y - run.rest_y) > p.rest_speed * p.settle_time:
+                run.rest_since, run.rest_y = m.t, m.y
+        elif abs(m.y_dot) <= p.rest_speed:
             if math.isnan(run.rest_since):
                 run.rest_since = m.t
         else:
             run.rest_since = math.nan
         error = m.y - run.y_goal
-        if not math.isnan(run.rest_since) and abs(error) <= p.hold_tolerance:
+        if not math.isnan(run.rest_since) and abs(error) <= p.hold_tolerance and abs(m.y_dot) <= p.rest_speed:
             self._go(m.t, Phase.HOLD, f"in the band at y = {m.y:.4f} m, error {error * 1e3:+.2f} mm <= "
                                       f"supervision.hold_tolerance: firm static hold")
             return self._hold(run, m)
         if not math.isnan(run.rest_since) and m.t - run.rest_since >= p.settle_time - _TIME_SLACK:
-            if abs(error) <= p.goal_tolerance:
+            # with the integral action a bar at rest above the goal is still on its way: accept it
+            # only well inside the tolerance, the filter's y is good to a few tenths of a mm
+            accept = p.goal_tolerance * (SETTLE_ACCEPT_FRACTION if self.options.slide_integral else 1.0)
+            if abs(error) <= accept:
                 self._go(m.t, Phase.HOLD, f"at rest for {p.settle_time} s at y = {m.y:.4f} m, error "
                                           f"{error * 1e3:+.2f} mm: firm static hold")
                 return self._hold(run, m)
@@ -526,7 +612,21 @@ class RegraspController:
             return self.safe_hold_command(m)
         if m.t - self._phase_since >= self.p.hold_time - _TIME_SLACK:
             self._finish(m.t, Phase.DONE, f"regrasp done at y = {m.y:.4f} m, error {error * 1e3:+.2f} mm")
-        return self.safe_hold_command(m)
+            return self.safe_hold_command(m)
+        cmd = self.safe_hold_command(m)
+        if self.options.goal_clamp:
+            # the clamp of the catch: stops a bar still sliding within a fraction of a millimetre
+            f_n = min(max(cmd.normal_force, self.p.catch_force), self.p.max_normal_force)
+            cmd = dataclasses.replace(cmd, normal_force=f_n)
+        return cmd
+
+    def _clamp_stop_distance(self, y_dot: float) -> float:
+        """How far the bar slides (nominal model) from y_dot < 0 until the clamp of HOLD stops it, m."""
+        p = self.p
+        f_n = min(max(p.catch_force, self.hold_force(0.0)), p.max_normal_force)
+        decel = p.nu * f_n / p.mass - G
+        v = max(-y_dot, 0.0)
+        return v * p.control_period + (v * v / (2.0 * decel) if decel > 0.0 else math.inf)
 
     # ---- helpers ---------------------------------------------------------------------------------
     def _input_fault(self, m: Measurement) -> str:
@@ -569,6 +669,9 @@ class RegraspController:
         self._outcome = Outcome(success=target == Phase.DONE, phase=target, reason=reason, t=t, y=y)
         self._abort_request = None
 
+
+# Phases in which the jaws clamp the bar with at least the no-slip force: once in the band it sticks.
+_CLAMPED = (Phase.CATCH, Phase.HOLD, Phase.DONE, Phase.ABORT)
 
 _HANDLERS = {
     Phase.IMPULSE: RegraspController._impulse,
