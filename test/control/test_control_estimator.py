@@ -1,0 +1,89 @@
+"""The controller's state filter (core/estimator.py) and the regrasp variant under model error and noise."""
+import math
+import random
+
+import pytest
+
+from regrasp_common.config import load_config
+from regrasp_control.core.estimator import AT_REST, BarStateFilter
+from regrasp_control.core.runner import SensorModel, run_regrasp
+from regrasp_perception.velocity import backward_difference
+
+CFG = load_config("config/sim_paper.yaml")
+NOISE = 0.0005
+CAM = 1.0 / 200.0
+CTRL = 1e-3
+
+
+def _slide(t, a=-3.0, v0=-0.4, y0=0.3):
+    return y0 + v0 * t + 0.5 * a * t * t, v0 + a * t
+
+
+@pytest.mark.parametrize("latency", [0.0, 0.01])
+def test_filter_tracks_a_known_acceleration_far_better_than_the_difference(latency):
+    rng = random.Random(3)
+    f = BarStateFilter(NOISE, 0.1, 3.0)
+    f.start(0.0, _slide(0.0)[0] + rng.gauss(0, NOISE), _slide(0.0)[1], y_dot_sigma=1.0)
+    samples, err_f, err_d = [], [], []
+    next_cam = 0.0
+    for k in range(400):
+        t = k * CTRL
+        f.set_input(t, -3.0)                      # the model knows the joint's acceleration
+        while next_cam <= t + 1e-12:
+            samples.append((next_cam, _slide(next_cam)[0] + rng.gauss(0, NOISE)))
+            next_cam += CAM
+        delivered = [s for s in samples if s[0] + latency <= t + 1e-12]
+        if delivered:
+            f.update(*delivered[-1])
+        if t > 0.1 and len(delivered) >= 3:
+            y, v = f.estimate(t)
+            err_f.append(abs(v - _slide(t)[1]))
+            (t0, y0), (t1, y1), (t2, y2) = delivered[-3:]
+            err_d.append(abs(backward_difference(t0, y0, t1, y1, t2, y2) - _slide(t2)[1]))
+            assert abs(y - _slide(t)[0]) < 4 * NOISE       # y predicted over the latency to the present
+    rms_f = math.sqrt(sum(e * e for e in err_f) / len(err_f))
+    rms_d = math.sqrt(sum(e * e for e in err_d) / len(err_d))
+    assert rms_d > 0.1                     # the raw difference: ~0.25 m/s of noise
+    assert rms_f < 0.03 and rms_f < rms_d / 8
+
+
+def test_filter_refuses_old_samples_and_bad_settings():
+    f = BarStateFilter(NOISE, 0.1, 3.0)
+    f.start(0.0, 0.1)
+    assert f.update(0.005, 0.1) and not f.update(0.005, 0.2) and not f.update(0.004, 0.2)
+    assert not f.update(0.01, math.nan)
+    for bad in (0.0, -1.0, math.nan):
+        with pytest.raises(ValueError, match="meas_noise"):
+            BarStateFilter(bad, 0.1, 3.0)
+
+
+def test_at_rest_event_acts_at_its_own_time():
+    f = BarStateFilter(NOISE, 0.1, 3.0)
+    f.start(0.0, 0.2, -0.1)
+    f.set_input(0.0, 0.0)
+    f.set_input(0.010, 0.0, AT_REST)          # clamped at t = 10 ms
+    y, v = f.estimate(0.020)
+    assert v == 0.0
+    assert y == pytest.approx(0.2 - 0.1 * 0.010, abs=1e-9)   # moved until the clamp, not after
+
+
+@pytest.mark.parametrize("mass_error,mu_error", [(0.3, -0.2), (-0.3, 0.2), (0.3, 0.2), (-0.3, -0.2)])
+def test_regrasp_variant_reaches_the_goal_under_mass_friction_error_and_noise(mass_error, mu_error):
+    """The corners of the campaign's floor: +-30 % mass, +-20 % friction, 200 Hz camera, 0.5 mm noise."""
+    plant = {"mass": CFG.bar.mass * (1 + mass_error), "mu": CFG.friction.mu * (1 + mu_error),
+             "nu": CFG.friction.nu * (1 + mu_error)}
+    cam = SensorModel(rate=200.0, noise=NOISE)
+    for seed, (y0, yd) in enumerate(((0.05, 0.2), (0.3, 0.1))):
+        r = run_regrasp(CFG, y0, yd, controller="regrasp", plant_overrides=plant, sensor=cam, seed=seed,
+                        record=False)
+        assert r.success and abs(r.error) <= 0.002 and not r.dropped, (y0, yd, r.error, r.reason)
+
+
+def test_paper_variant_keeps_the_papers_slide_under_the_same_error():
+    """The paper's cLQR as written has no filter, integral or goal clamp: with +30 % mass and a clean
+    camera it comes to rest off the goal by about (g/k1) dm."""
+    plant = {"mass": CFG.bar.mass * 1.3}
+    r = run_regrasp(CFG, 0.3, 0.1, controller="paper", plant_overrides=plant, record=False)
+    ours = run_regrasp(CFG, 0.3, 0.1, controller="regrasp", plant_overrides=plant, record=False)
+    assert abs(r.error) > 0.003
+    assert ours.success and abs(ours.error) < 0.001
