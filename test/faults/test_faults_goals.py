@@ -1,0 +1,55 @@
+"""Goals the bar cannot reach: refused at once with the reason, the bar held and the arm still.
+
+A graph of its own (events executor): after aborted regrasps and resets the arm does not come to rest
+(see docs/faults.md, known issues), so these run on a graph that saw no fault.
+"""
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from faults_harness import HELD_FOR_S, FaultRig
+
+pytestmark = pytest.mark.ros
+
+
+@pytest.fixture(scope="module")
+def fresh():
+    r = FaultRig()
+    try:
+        yield r
+    finally:
+        r.s.close()
+
+
+def settle_after_reset(rig):
+    rig.s.reset(0.05)
+    rig.spin_sim(0.02)
+
+
+@pytest.mark.parametrize("y_goal", [-0.01, 0.41, math.nan, math.inf])
+def test_goal_outside_the_bar_fails_at_once(fresh, y_goal):
+    settle_after_reset(fresh)
+    t0 = fresh.sim_time()
+    rf = fresh.s.send_goal(y_goal)
+    result = fresh.result(rf)
+    assert not result.success and "outside the bar" in result.reason
+    assert fresh.sim_time() - t0 < 0.05           # at once, not after a toss
+    fresh.spin_sim(0.2)
+    gt = fresh.s.ground_truth
+    assert gt.in_jaws and abs(gt.gripper_velocity) <= 0.01
+    assert fresh.s.status.normal_force_cmd >= fresh.holding_force
+
+
+@pytest.mark.parametrize("y_goal", [0.4, 0.0])
+def test_goal_at_an_end_of_the_bar(fresh, y_goal):
+    """The jaws cannot hold the bar by its very end: refused at once with the reason, bar held."""
+    settle_after_reset(fresh)
+    rf = fresh.s.send_goal(y_goal)
+    result = fresh.result(rf)
+    fresh.spin_sim(HELD_FOR_S)
+    assert not result.success and "end_margin" in result.reason
+    gt = fresh.s.ground_truth
+    assert gt.in_jaws and abs(gt.gripper_velocity) <= 0.01
+    assert fresh.s.status.normal_force_cmd >= fresh.holding_force
