@@ -11,7 +11,10 @@ plain rejection cannot carry one); a cancel ends in a hold.
 Faults end in a safe hold and an aborted goal with the reason: tracking invalid or stale (the
 state machine's supervision.tracking_timeout), object states out of order or from the future,
 non-finite inputs (all in the state machine), and a silent arm controller (no gripper state for
-`gripper_state_timeout`; then only the clamp can be commanded, and it is).
+`gripper_state_timeout`; then only the clamp can be commanded, and it is). The watchdog ticks every
+control period of the node's clock (sim time in simulation): while the arm controller is late it
+repeats the last normal force command, after the timeout it sends the clamp and the status, so the
+jaws' command stream, and with it a lockstep simulator's clock, never stops with the arm controller.
 """
 from __future__ import annotations
 
@@ -36,10 +39,26 @@ NODE_NAME = "supervisor"
 CONFIG_SECTIONS = ("bar", "friction", "task", "energy", "catch", "clqr", "gripper", "loop",
                    "supervision", "controller")
 WORLD_FRAME = "world"
+# A gripper state at most this many control periods old counts as on time (in lockstep the newest
+# is one period old when the next period's clock arrives); older: repeat the last force command.
+ON_TIME_PERIODS = 2.5
+# A gripper state older than the newest object state by more than this is late (s; as the state machine).
+LATE_SLACK_S = 1e-6
 
 
 def stamp_seconds(stamp) -> float:
     return stamp.sec + stamp.nanosec * 1e-9
+
+
+def object_state_fault(msg: ObjectState, previous: ObjectState | None) -> str:
+    """Why this object state is a fault on its own (empty when it is not): marked valid but not
+    finite, or stamped before the one it follows."""
+    if msg.valid and not (math.isfinite(msg.y) and math.isfinite(msg.y_dot)):
+        return f"non-finite object state marked valid: y={msg.y!r}, y_dot={msg.y_dot!r}"
+    if previous is not None and stamp_seconds(msg.header.stamp) < stamp_seconds(previous.header.stamp):
+        return (f"object state out of order: stamp {stamp_seconds(msg.header.stamp):.6f} s after "
+                f"{stamp_seconds(previous.header.stamp):.6f} s")
+    return ""
 
 
 class SupervisorNode(Node):
@@ -75,13 +94,21 @@ class SupervisorNode(Node):
         self.create_subscription(GripperState, topics.GRIPPER_STATE, self.on_gripper_state, qos.CONTROL)
         self.action_server = ActionServer(self, Regrasp, topics.REGRASP_ACTION, self.execute,
                                           goal_callback=self.on_goal, cancel_callback=self.on_cancel)
-        self.watchdog = self.create_timer(self.gripper_state_timeout, self.on_watchdog)
+        self.control_period = self.controller.p.control_period
+        self._arm_silent_reported = False
+        self.watchdog = self.create_timer(self.control_period, self.on_watchdog)
         self.get_logger().info(f"controller '{variant}', cLQR gains K = ({self.controller.gains[0]:.2f}, "
                                f"{self.controller.gains[1]:.2f})")
 
     # ---- inputs ------------------------------------------------------------------------------
     def on_object_state(self, msg: ObjectState) -> None:
         # Kept as it comes: an out-of-order or non-finite one reaches the state machine, which aborts.
+        # Checked here as well, because the newest one may replace it before the next control step.
+        why = object_state_fault(msg, self.object_state)
+        if why:
+            self.get_logger().error(f"bad object state: {why}", throttle_duration_sec=1.0)
+            if self.controller.active:
+                self.controller.abort(why)
         self.object_state = msg
 
     def _measurement(self, msg: GripperState) -> Measurement:
@@ -95,6 +122,12 @@ class SupervisorNode(Node):
 
     def on_gripper_state(self, msg: GripperState) -> None:
         m = self._measurement(msg)
+        if m.object_valid and m.object_stamp > m.t + LATE_SLACK_S:
+            # Older than the newest camera image: a late gripper state (the loop is broken, e.g. the
+            # arm controller died with it in flight). Not a step; the watchdog judges the silence.
+            self.get_logger().warn(f"gripper state stamped {m.t:.6f} s is older than the object state "
+                                   f"({m.object_stamp:.6f} s): skipped", throttle_duration_sec=1.0)
+            return
         if not msg.valid:
             m = Measurement(t=m.t, gripper_height=math.nan, gripper_velocity=math.nan, y=m.y,
                             y_dot=m.y_dot, object_stamp=m.object_stamp, object_valid=m.object_valid)
@@ -102,7 +135,9 @@ class SupervisorNode(Node):
                 self._publish(self.controller.safe_hold_command(None, msg.reason or "gripper state invalid"),
                               msg.header.stamp, m)
                 return
-        self.last_gripper_t = self._now()
+        # Silence is measured from the stamp (the measurement's time), not from when it arrived: in
+        # lockstep the clock can be taken ahead of the message that belongs to the same period.
+        self.last_gripper_t = m.t
         cmd = self.controller.step(m)
         self._publish(cmd, msg.header.stamp, m)
         self._update_goal(m)
@@ -111,21 +146,40 @@ class SupervisorNode(Node):
         if self.last_gripper_t == -math.inf:
             return
         silent = self._now() - self.last_gripper_t
-        if silent <= self.gripper_state_timeout:
+        if silent < ON_TIME_PERIODS * self.control_period:
+            self._arm_silent_reported = False
             return
+        stamp = self.get_clock().now().to_msg()
+        if silent <= self.gripper_state_timeout:
+            # Late, not yet dead: the last force again (the gripper driver would hold it anyway).
+            if self.last_command is not None:
+                self.force_pub.publish(NormalForceCommand(header=self._header(stamp),
+                                                          normal_force=float(self.last_command.normal_force)))
+            return
+        reason = (f"no gripper state for {silent:.3f} s > gripper_state_timeout "
+                  f"{self.gripper_state_timeout} s: arm controller dead?")
+        if not self._arm_silent_reported:
+            self.get_logger().error(reason + (" Aborting the regrasp, jaws clamped" if self.controller.active
+                                              else " Jaws clamped"))
+            self._arm_silent_reported = True
         if self.controller.active:
-            self.controller.abort(f"no gripper state for {silent:.3f} s > gripper_state_timeout "
-                                  f"{self.gripper_state_timeout} s: arm controller dead?")
-            self.get_logger().error(self.controller._abort_request or "arm controller silent")
-            # The state machine takes the abort at its next step; without steps, end it here.
+            self.controller.abort(reason)
+            # The state machine takes the abort at its next step; without steps, end it here with a
+            # step that carries no object state (finite gripper values: a non-finite one would be a
+            # fault of its own and would name itself instead).
             self.controller.step(Measurement(t=self._last_step_t(), gripper_height=0.0, gripper_velocity=0.0,
                                              y=math.nan, y_dot=math.nan, object_stamp=-math.inf,
                                              object_valid=False))
             self._update_goal(None)
-        # The arm cannot be reached; the jaws can: keep the bar clamped.
-        cmd = self.controller.safe_hold_command(None, "arm controller silent")
-        stamp = self.get_clock().now().to_msg()
-        self.force_pub.publish(NormalForceCommand(header=self._header(stamp), normal_force=cmd.normal_force))
+        # The arm cannot be reached; the jaws can: keep the bar clamped, and say so.
+        cmd = self.controller.safe_hold_command(None, self.controller.reason
+                                                if self.controller.phase == Phase.ABORT else reason)
+        blind = Measurement(t=self._now(), gripper_height=math.nan, gripper_velocity=math.nan,
+                            y=math.nan, y_dot=math.nan, object_stamp=-math.inf, object_valid=False)
+        self.last_command = cmd
+        header = self._header(stamp)
+        self.force_pub.publish(NormalForceCommand(header=header, normal_force=float(cmd.normal_force)))
+        self._publish_status(cmd, header, blind)
 
     def _last_step_t(self) -> float:
         t = self.controller._last_t
@@ -146,6 +200,9 @@ class SupervisorNode(Node):
         accel.accel.linear.z = float(cmd.accel)
         self.accel_pub.publish(accel)
         self.force_pub.publish(NormalForceCommand(header=header, normal_force=float(cmd.normal_force)))
+        self._publish_status(cmd, header, m)
+
+    def _publish_status(self, cmd, header, m: Measurement) -> None:
         phase = self.controller.phase
         self.status_pub.publish(SupervisorStatus(
             header=header, phase=int(phase), phase_name=phase.name.lower(), energy=float(cmd.energy),
@@ -177,10 +234,19 @@ class SupervisorNode(Node):
         if out is not None and self.goal_future is not None and not self.goal_future.done():
             self.goal_future.set_result(out)
 
+    def reach_check(self, y_goal: float) -> str:
+        """Why the jaws cannot end up holding the bar at y_goal (empty when they can): within
+        supervision.end_margin of an end the pads hold (almost) nothing of the bar."""
+        p = self.controller.p
+        if not p.end_margin <= y_goal <= p.length - p.end_margin:
+            return (f"goal y_d = {y_goal!r} m is within supervision.end_margin {p.end_margin} m of an end of "
+                    f"the bar [0, {p.length}] m: the jaws cannot hold it there")
+        return ""
+
     async def execute(self, goal_handle):
         goal = goal_handle.request
         offset = None if (not math.isfinite(goal.offset) or goal.offset < 0.0) else goal.offset
-        why = self.controller.check_goal(goal.y_goal, offset)
+        why = self.controller.check_goal(goal.y_goal, offset) or self.reach_check(goal.y_goal)
         if not why and self.goal_handle is not None:
             why = "another regrasp goal is running"
         if why:

@@ -4,7 +4,10 @@ Publishes /clock, /joint_states, /camera/image_raw + /camera/camera_info (every 
 camera.latency) and /sim/ground_truth (evaluation only); takes /arm_controller/commands and
 /gripper_controller/commands (std_msgs/Float64MultiArray, forward-command convention) and serves
 /sim/reset. Lockstep (sim.lockstep): one control period is stepped once a new message arrived on
-both command topics since the last step, or sim.lockstep_timeout of wall time passed. Free-running:
+both command topics since the last step, or sim.lockstep_timeout of wall time passed. A command
+topic that has spoken and then stayed silent for a whole lockstep_timeout is taken as dead (its node
+crashed): the lockstep stops waiting for it until it speaks again, so the rest of the loop (and sim
+time, which the others' watchdogs run on) keeps its pace instead of one period per timeout. Free-running:
 sim.real_time_factor. All physics lives in regrasp_sim.scene.
 """
 from __future__ import annotations
@@ -66,6 +69,8 @@ class SimNode(Node):
         self._periods = 0
         self._pending_images: deque = deque()
         self._arm_new = self._gripper_new = False
+        # Wall time of the last message on each command topic (None: not heard yet, so not dead).
+        self._heard = {"arm": None, "gripper": None}
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)   # not sim time: it is stalled here
         self._last_step_wall = time.monotonic()
         if self.sim.lockstep:
@@ -95,6 +100,7 @@ class SimNode(Node):
         except CommandError as exc:
             self.get_logger().error(f"{topics.ARM_COMMANDS} rejected, last good command stands: {exc}")
         self._arm_new = True
+        self._heard["arm"] = time.monotonic()
         self._maybe_lockstep()
 
     def _on_gripper(self, msg: Float64MultiArray) -> None:
@@ -103,10 +109,25 @@ class SimNode(Node):
         except CommandError as exc:
             self.get_logger().error(f"{topics.GRIPPER_COMMANDS} rejected, last good command stands: {exc}")
         self._gripper_new = True
+        self._heard["gripper"] = time.monotonic()
         self._maybe_lockstep()
 
+    def _dead(self, topic: str, now: float) -> bool:
+        heard = self._heard[topic]
+        return heard is not None and now - heard >= self.sim.lockstep_timeout
+
     def _maybe_lockstep(self) -> None:
-        if self.sim.lockstep and self._arm_new and self._gripper_new:
+        if not self.sim.lockstep:
+            return
+        now = time.monotonic()
+        waited = [new for topic, new in (("arm", self._arm_new), ("gripper", self._gripper_new))
+                  if not self._dead(topic, now)]
+        if waited and all(waited):
+            if len(waited) < 2:
+                dead = "arm" if self._dead("arm", now) else "gripper"
+                self.get_logger().warning(
+                    f"lockstep: no {dead} command for {now - self._heard[dead]:.1f} s: taken as dead, "
+                    f"stepping on the other commands alone", throttle_duration_sec=5.0)
             self.step()
 
     def _on_lockstep_timer(self) -> None:
