@@ -26,6 +26,10 @@ class Energy:
     release_tolerance: float = spec("Release when the energy gap E'_d - E is below this fraction of the initial gap "
                                     "E'_d - E_o (the law (14) converges only asymptotically)",
                                     lo=0.0, lo_open=True, hi=0.5, default=1e-4)
+    stall_band: float = spec("Release also when the gripper's rise stalls (the arm cannot speed it up any more, "
+                             "e.g. its joint limits bind near the end of its reach) with the energy gap below "
+                             "this fraction of the initial gap; the catch offset lambda takes the shortfall",
+                             lo=0.0, hi=0.5, default=0.02)
     max_duration: float = spec("Longest impulse + energy pumping before the toss is aborted", unit="s",
                                lo=0.0, lo_open=True, hi=30.0, default=3.0)
     min_pump_rate: float = spec("regrasp variant: the law (14)'s initial rate Gamma (E'_d - E_o) is raised to at least "

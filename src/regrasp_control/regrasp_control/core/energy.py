@@ -75,6 +75,11 @@ def compensated_goal_energy(mass: float, y_start: float, y_catch: float, f_min: 
     return energy(mass, y_start, v)
 
 
+# A stall is a drop of the gripper's upward speed by this much below its peak (m/s): more than
+# the tracking jitter of a velocity-driven arm, far less than any braking.
+STALL_SPEED_DROP = 1e-3
+
+
 @dataclass(frozen=True)
 class EnergyToss:
     """The toss of Section 4.1 for one regrasp: goal energy, impulse, law and the release rule."""
@@ -106,3 +111,15 @@ class EnergyToss:
         gap0 = self.goal_energy - self.start_energy
         gap = self.goal_energy - self.held_energy(gripper_velocity)
         return gripper_velocity > 0.0 and gap <= self.release_tolerance * gap0
+
+    def stalled(self, gripper_velocity: float, peak_velocity: float, band: float) -> bool:
+        """The gripper slows while (14) still asks to speed up, with E within `band` of E'_d.
+
+        The law converges only asymptotically, so near E'_d it asks for little acceleration;
+        an arm at its joint limits then slows instead, and E never reaches the tolerance. The
+        bar already has all but a fraction `band` of the energy: release it now rather than
+        ride the arm to the end of its reach.
+        """
+        gap0 = self.goal_energy - self.start_energy
+        gap = self.goal_energy - self.held_energy(gripper_velocity)
+        return 0.0 < gripper_velocity < peak_velocity - STALL_SPEED_DROP and gap <= band * gap0

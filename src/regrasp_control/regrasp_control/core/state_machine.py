@@ -125,6 +125,7 @@ class ControllerOptions:
     slide_integral: bool = True           # integral action on y - y_d while the bar sticks above the goal
     goal_clamp: bool = True               # clamp (HOLD) the moment the bar is about to pass below y_d
     scale_energy_gain: bool = True        # Gamma raised to energy.min_pump_rate / (E'_d - E_o) for small tosses
+    release_on_stall: bool = True         # release when the rise stalls within energy.stall_band of E'_d
 
 
 PRESETS: dict[str, ControllerOptions] = {
@@ -132,7 +133,7 @@ PRESETS: dict[str, ControllerOptions] = {
                                one_sided_catch=False, compensate_toss_loss=False, discrete_lqr=False,
                                terminal_hold=False, slide_up_is_noise=False, predict_latency=False,
                                filter_state=False, slide_integral=False, goal_clamp=False,
-                               scale_energy_gain=False),
+                               scale_energy_gain=False, release_on_stall=False),
     "regrasp": ControllerOptions(name="regrasp"),
     "open_loop": ControllerOptions(name="open_loop", open_loop_toss=True),
 }
@@ -159,6 +160,7 @@ class ControllerParams:
     gamma: float
     impulse_duration: float
     release_tolerance: float
+    stall_band: float
     max_toss_time: float
     catch_force: float
     clamp_duration: float
@@ -198,6 +200,7 @@ class ControllerParams:
         return cls(mass=cfg.bar.mass, length=cfg.bar.length, mu=cfg.friction.mu, nu=cfg.friction.nu,
                    epsilon=cfg.friction.epsilon, offset=e.offset, delta=e.delta, gamma=e.gamma,
                    impulse_duration=e.impulse_duration, release_tolerance=e.release_tolerance,
+                   stall_band=e.stall_band,
                    max_toss_time=e.max_duration, catch_force=c.normal_force, clamp_duration=c.clamp_duration,
                    catch_arm_velocity=c.arm_velocity, max_flight_time=c.max_flight_time,
                    q=(q.q[0], q.q[1]), r=q.r, f_min=q.f_min, max_normal_force=g.max_normal_force,
@@ -232,6 +235,7 @@ class _Run:
     integral: float = 0.0                 # of y - y_d over the slide's rest periods, m s
     rest_y: float = math.nan              # filtered y when the bar was last seen moving (settle rule)
     clamped_at_rest: bool = False         # the filter has pinned the bar at rest under a clamp
+    peak_velocity: float = 0.0            # fastest upward gripper speed of the energy pumping, m/s
 
 
 class RegraspController:
@@ -475,6 +479,13 @@ class RegraspController:
             self._go(m.t, Phase.RELEASE_BRAKE, f"E reached E'_d within {self.p.release_tolerance:g} of the gap "
                                                f"at y_w_dot = {m.gripper_velocity:.4f} m/s: release")
             return self._release(run, m)
+        if self.options.release_on_stall and run.toss.stalled(m.gripper_velocity, run.peak_velocity,
+                                                              self.p.stall_band):
+            self._go(m.t, Phase.RELEASE_BRAKE, f"the gripper's rise stalled at y_w_dot = {m.gripper_velocity:.4f} m/s "
+                                               f"(peak {run.peak_velocity:.4f}) within {self.p.stall_band:g} of "
+                                               "the energy gap: release")
+            return self._release(run, m)
+        run.peak_velocity = max(run.peak_velocity, m.gripper_velocity)
         if m.t - run.t_start > self.p.max_toss_time:
             self._finish(m.t, Phase.ABORT, f"energy pumping did not reach E'_d in energy.max_duration "
                                            f"{self.p.max_toss_time} s")
