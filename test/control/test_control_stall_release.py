@@ -49,3 +49,24 @@ def test_a_stall_far_from_the_goal_energy_does_not_release():
 def test_the_paper_variant_keeps_pumping_as_written():
     c = pump_with_a_limited_arm("paper", v_cap_fraction=0.995)
     assert c.phase in (Phase.ENERGY_PUMPING, Phase.ABORT), c.phase
+
+
+def test_tracking_lost_with_the_bar_in_flight_clamps_with_the_catch_force():
+    """A fault that ends the toss mid-flight: the bar may slide fast, so the safe hold clamps at least
+    as hard as the catch, not only with the static holding force."""
+    c = pump_with_a_limited_arm("regrasp", v_cap_fraction=0.995)
+    assert c.phase == Phase.RELEASE_BRAKE
+    t0 = c._last_t
+    t = t0
+    while t < t0 + 2 * P.tracking_timeout:
+        t += DT
+        cmd = c.step(Measurement(t, 0.5, 0.0, 0.06, 0.5, t0))   # the camera's last frame is from t0
+    assert c.phase == Phase.ABORT and "stale" in c.reason
+    assert cmd.normal_force >= P.catch_force
+    # A fault with the bar clamped (not in flight) keeps the holding force.
+    c2 = RegraspController(P, "regrasp")
+    c2.start(0.12)
+    c2.step(Measurement(0.0, 0.5, 0.0, 0.3, 0.0, 0.0))
+    cmd2 = c2.step(Measurement(2 * P.tracking_timeout, 0.5, 0.0, 0.3, 0.0, 0.0))
+    assert c2.phase == Phase.ABORT
+    assert cmd2.normal_force < P.catch_force

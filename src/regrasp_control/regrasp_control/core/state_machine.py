@@ -292,6 +292,9 @@ class RegraspController:
         self._last_valid_stamp = -math.inf
         self._last_m: Measurement | None = None
         self._abort_request: str | None = None
+        # Least clamp of the safe hold: raised to the catch force when a fault ends a toss with the
+        # bar in flight (it may be sliding fast: the harder clamp stops it within a few cm).
+        self._hold_floor = 0.0
 
     def check_goal(self, y_goal: float, offset: float | None = None) -> str:
         """Why this goal cannot be accepted (empty when it can)."""
@@ -337,7 +340,7 @@ class RegraspController:
         a = self._brake_accel(v_w)
         f_static = no_slip_normal_force(self.p.mass, 0.0, self.p.mu, max(self.p.hold_safety_factor, 1.0))
         f_moving = no_slip_normal_force(self.p.mass, a, self.p.mu, max(self.p.hold_safety_factor, 1.0))
-        f_n = min(max(f_static, f_moving), self.p.max_normal_force)
+        f_n = min(max(f_static, f_moving, self._hold_floor), self.p.max_normal_force)
         return Command(accel=a, normal_force=f_n, friction_force=self.p.mass * (G + a), phase=self._phase,
                        clipped=False, energy=self._energy_of(m), goal_energy=self._goal_energy(),
                        reason=reason or self._reason)
@@ -675,6 +678,8 @@ class RegraspController:
         self._reason = reason
 
     def _finish(self, t: float, target: Phase, reason: str) -> None:
+        if target == Phase.ABORT and self._phase in IN_FLIGHT + (Phase.CATCH,):
+            self._hold_floor = self.p.catch_force
         self._go(t, target, reason)
         y = self._last_m.y if self._last_m is not None else math.nan
         self._outcome = Outcome(success=target == Phase.DONE, phase=target, reason=reason, t=t, y=y)
