@@ -118,3 +118,38 @@ def test_regrasp_with_the_jaws_through_the_dynamixel_driver_on_an_emulated_bus()
         assert_regrasped(r, 0.11)
         # The emulated servos saw goal-current writes, so the torques really went over the bus.
         assert any(t.address == 102 for t in list(s.rig.emulated.bus.transactions))
+
+
+@pytest.mark.slow
+def test_a_cancel_ends_in_a_hold_and_the_next_regrasp_after_a_reset_succeeds():
+    """Cancel mid-toss: the bar stays held and the arm stops. Then /sim/reset moves the arm back to
+    its start pose behind the arm controller's back; it must re-take its place and regrasp again."""
+    with RegraspSession(SIM_PAPER, arm="planar3") as s:
+        s.reset(0.05)
+        s.spin_sim(0.02)
+        rf = s.send_goal(0.2)
+        assert s.spin_until(lambda: s.status is not None and s.status.phase_name == "energy_pumping"
+                            and s.status.gripper_velocity > 0.5, 60)
+        s.goal_handle.cancel_goal_async()
+        assert s.spin_until(rf.done, 60)
+        res = rf.result()
+        assert not res.result.success and "cancel" in res.result.reason
+        s.spin_sim(0.5)
+        assert s.status.phase_name == "abort"
+        assert s.ground_truth.in_jaws and abs(s.ground_truth.gripper_velocity) < 0.01
+        assert s.status.normal_force_cmd >= 3.0
+        assert_regrasped(s.regrasp(0.05, 0.2), 0.2)
+
+
+@pytest.mark.slow
+def test_toss_loss_compensation_is_what_reaches_a_goal_near_the_bar_end():
+    """0.02 -> 0.36 m on the 0.4 m bar: the gripper's travel while braking and f_min in flight make
+    the paper's toss fall short of y_d; with the compensation on, the same graph regrasps."""
+    results = {}
+    for compensate in ("false", "true"):
+        with RegraspSession(SIM_PAPER, arm="planar3",
+                            overrides={"supervisor": {"compensate_toss_loss": compensate}}) as s:
+            results[compensate] = s.regrasp(0.02, 0.36)
+    short = results["false"]
+    assert not short.success and short.y_final < 0.36 - 0.01 and not short.dropped
+    assert_regrasped(results["true"], 0.36)

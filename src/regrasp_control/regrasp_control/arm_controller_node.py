@@ -37,6 +37,8 @@ WORLD_FRAME = "world"
 DIAGNOSTICS = "/diagnostics"
 # Longest gap between two samples taken as one control period (beyond it: a restart, not a step).
 MAX_STEP = 0.1
+# Slack on the largest joint step the velocity limits allow in a period, before it counts as a jump (rad).
+JUMP_SLACK_RAD = 0.01
 # How often, at most, a binding limit is repeated on /diagnostics and in the log (node clock, s).
 REPORT_PERIOD = 1.0
 
@@ -133,6 +135,12 @@ class ArmControllerNode(Node):
         if self._js_stamp is not None and 0.0 < stamp - self._js_stamp <= MAX_STEP:
             period = stamp - self._js_stamp
             self._js_period = period
+        if self.law.active and np.all(np.isfinite(q_prev)) and self._jumped(q_prev, period):
+            # The arm was moved by something else than our commands (a simulator reset, a teach
+            # pendant): what the law latched no longer holds. Re-latch at the next command.
+            self.law.active = False
+            self.get_logger().warn("joint states jumped beyond the joint velocity limits: "
+                                   "re-taking the gripper's place at the next command")
         if not seen_velocity.all() and period is not None:  # a driver without velocities
             fd = (self._q - q_prev) / period
             self._dq = np.where(seen_velocity, self._dq, fd)
@@ -161,6 +169,12 @@ class ArmControllerNode(Node):
                     f"no accel command for more than {self.command_timeout} s: stopping and holding",
                     throttle_duration_sec=REPORT_PERIOD)
             self._send(self.law.stop_step(self._q, self._js_period or 0.0))
+
+    def _jumped(self, q_prev: np.ndarray, period: float | None) -> bool:
+        """A step of the joints that their velocity limits cannot make in the period."""
+        dt = period if period is not None else MAX_STEP
+        reach = 2.0 * self.law.limits.max_velocity * dt + JUMP_SLACK_RAD
+        return bool(np.any(np.abs(self._q - q_prev) > reach))
 
     # -- accel command -> joint velocities ------------------------------------------------------
     def on_accel(self, msg: AccelStamped) -> None:

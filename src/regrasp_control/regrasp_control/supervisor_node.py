@@ -30,6 +30,7 @@ from regrasp_common import qos, topics
 from regrasp_common.config import ConfigError
 from regrasp_common.node_main import run_node
 from regrasp_common.params import declare_config
+from regrasp_control.core.state_machine import replace_options
 from regrasp_control.core import (PRESETS, ControllerParams, Measurement, Phase, RegraspController,
                                   controller_options)
 from regrasp_interfaces.action import Regrasp
@@ -75,9 +76,18 @@ class SupervisorNode(Node):
             ParameterDescriptor(description="No gripper state for this long: the arm controller is "
                                             "taken as dead, the goal aborts and the jaws clamp [s]",
                                 floating_point_range=[FloatingPointRange(from_value=1e-3, to_value=10.0)])).value
+        compensate = self.declare_parameter(
+            "compensate_toss_loss", "",
+            ParameterDescriptor(description="Override the variant's toss-loss compensation (raise E'_d by "
+                                            "the gripper's travel while braking and f_min in flight): "
+                                            "'true', 'false', or empty for the variant's own")).value
         try:
-            self.controller = RegraspController(ControllerParams.from_config(self.cfg),
-                                                controller_options(variant))
+            options = controller_options(variant)
+            if compensate not in ("", "true", "false"):
+                raise ValueError(f"compensate_toss_loss = {compensate!r} is not one of '', 'true', 'false'")
+            if compensate:
+                options = replace_options(options, compensate_toss_loss=compensate == "true")
+            self.controller = RegraspController(ControllerParams.from_config(self.cfg), options)
         except ValueError as exc:
             raise ConfigError(str(exc)) from exc
         self.object_state: ObjectState | None = None
