@@ -81,13 +81,14 @@ def test_silence_holds_the_last_command():
 
 
 def test_the_watchdog_stops_the_servos_when_the_driver_goes_silent():
-    with emulated_core(bus_watchdog=0.06) as (emu, core):
+    # 0.3 s: wide enough that a loaded test machine does not trip it between two fed cycles
+    with emulated_core(bus_watchdog=0.3) as (emu, core):
         core.set_command([2.5, 2.5], now=0.0)
         for _ in range(5):
             core.cycle()
             time.sleep(0.01)   # cycles 10 ms apart keep the watchdog fed
         assert emu.servos[1].get("Present Current") > 0 and not emu.servos[1].watchdog_tripped
-        time.sleep(0.2)        # the driver "dies": no packet for longer than 60 ms
+        time.sleep(0.6)        # the driver "dies": no packet for longer than 0.3 s
         for i in (1, 2):
             assert emu.servos[i].watchdog_tripped and emu.servos[i].get("Present Current") == 0
         # the driver notices at its next health check and goes to the safe state

@@ -38,6 +38,9 @@ def rig(ros_context):
         Parameter("hardware.packet_latency", Parameter.Type.DOUBLE, 0.01),
         Parameter("hardware.cycle_on_command", Parameter.Type.BOOL, True),
         Parameter("hardware.cycle_rate", Parameter.Type.DOUBLE, 20.0),
+        # The servos' bus watchdog runs on wall time: on a loaded test machine the 50 ms keepalive
+        # can slip past the default 0.1 s. The watchdog itself is tested in test_hw_driver.
+        Parameter("hardware.bus_watchdog", Parameter.Type.DOUBLE, 0.5),
         Parameter("hardware.joint_states_topic", Parameter.Type.STRING, "/hw_test/joint_states")])
     probe = __import__("rclpy").create_node("probe", context=ros_context)
     got = {"js": [], "diag": []}
