@@ -143,17 +143,18 @@ def test_a_full_regrasp_cycle_of_commands_reaches_the_bus(regrasp_run, rig, ros_
     hw = Hardware()
     cal = CurrentTorqueCalibration.from_table(hw.calibration_current, hw.calibration_torque)
     try:
-        goal_writes = []
-        emu.add_listener(lambda t: goal_writes.append(t) if t.name == "SYNC_WRITE" else None)
         mismatches, sent = 0, 0
+        def goal_currents():
+            return emu.servos[1].get("Goal Current"), emu.servos[2].get("Goal Current")
+
         for k, f_n in enumerate(run.f_n):
-            n = len(goal_writes)
-            force_pub.publish(NormalForceCommand(normal_force=float(f_n)))
-            assert spin_until(ex, lambda: len(goal_writes) > n, timeout=2.0), \
-                f"command {k} (f_N = {f_n} N) did not reach the bus: {node.core.fault}"
             expected = round(cal.current_for_torque(f_n / 2 * lever) / ct.CURRENT_UNIT_A)
-            left, right = emu.servos[1].get("Goal Current"), emu.servos[2].get("Goal Current")
-            mismatches += (left != expected) + (right != -expected)
+            force_pub.publish(NormalForceCommand(normal_force=float(f_n)))
+            # The keepalive thread also writes (the previous command): wait for this command's
+            # values, not for any write.
+            if not spin_until(ex, lambda: goal_currents() == (expected, -expected), timeout=2.0):
+                assert not node.core.fault, f"command {k} (f_N = {f_n} N): {node.core.fault}"
+                mismatches += 1
             sent += 1
         assert sent == len(run.f_n) and mismatches == 0
         assert emu.crc_errors_received == 0 and node.core.comm_failures == 0
