@@ -49,7 +49,41 @@ def test_demo_regrasps_the_paper_case_and_writes_its_report(tmp_path):
     for png in ("y.png", "energy.png", "gripper_accel.png", "normal_force.png"):
         assert (out / "plots" / png).stat().st_size > 1000
     assert (out / "frames.png").stat().st_size > 1000
-    assert (out / "bag" / "metadata.yaml").exists()
+    assert_demo_bag_is_complete(out / "bag")
+
+
+def assert_demo_bag_is_complete(bag):
+    """The demo's bag reads with rosbags (embedded definitions only) and with the mcap reader and its
+    ROS 2 decoder; every message deserialises; topics published together have equal counts."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    stamps: dict[str, list[float]] = {}
+    with AnyReader([bag], default_typestore=get_typestore(Stores.EMPTY)) as reader:
+        for conn, _, raw in reader.messages():
+            msg = reader.deserialize(raw, conn.msgtype)
+            st = msg.clock if conn.topic == "/clock" else getattr(getattr(msg, "header", None), "stamp", None)
+            stamps.setdefault(conn.topic, []).append(st.sec + st.nanosec * 1e-9 if st is not None else 0.0)
+    mcap_counts: dict[str, int] = {}
+    for path in bag.glob("*.mcap"):
+        with open(path, "rb") as f:
+            for _, channel, _, _ in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages():
+                mcap_counts[channel.topic] = mcap_counts.get(channel.topic, 0) + 1
+    assert mcap_counts == {t: len(v) for t, v in stamps.items()}
+    # The simulator publishes these every control period, the supervisor those every step, the camera
+    # and the tracker these every frame: over the stretch all of a group were recorded, equal counts,
+    # so no message was lost on the way into the bag.
+    together = [("/clock", "/joint_states", "/sim/ground_truth"),
+                ("/regrasp/status", "/regrasp/normal_force_cmd", "/regrasp/gripper_accel_cmd"),
+                ("/camera/image_raw", "/camera/camera_info", "/regrasp/object_state")]
+    for group in together:
+        t0 = max(min(stamps[t]) for t in group) + 1e-6
+        t1 = min(max(stamps[t]) for t in group) - 1e-6
+        counts = {t: sum(t0 <= x <= t1 for x in stamps[t]) for t in group}
+        assert len(set(counts.values())) == 1, counts
+        assert min(counts.values()) > 300, counts
 
 
 @pytest.mark.slow
@@ -65,9 +99,14 @@ def test_in_process_graph_regrasps_down_and_the_experiment_case():
 
 
 @pytest.mark.slow
-def test_iiwa_regrasps_the_paper_case():
+def test_iiwa_regrasps_the_three_cases():
+    """The KUKA iiwa 7R: the paper's case, then the downward case in the same session (after a
+    reset), and the hardware experiment's bar."""
     with RegraspSession(SIM_PAPER, arm="iiwa") as s:
         assert_regrasped(s.regrasp(0.05, 0.2), 0.2)
+        assert_regrasped(s.regrasp(0.3, 0.12), 0.12)
+    with RegraspSession(MANIPULATOR_H, arm="iiwa") as s:
+        assert_regrasped(s.regrasp(0.09, 0.11), 0.11)
 
 
 @pytest.mark.slow

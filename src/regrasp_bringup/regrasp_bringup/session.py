@@ -21,6 +21,11 @@ from regrasp_common.ros_env import ensure_ros_environment
 SETTLE_AFTER_RESULT_S = 0.5
 # A bar slower than this relative to the jaws, in ground truth, counts as at rest (m/s).
 REST_SPEED = 1e-3
+# The topics of the loop the recorder must have before a run starts.
+RECORDED_LOOP_TOPICS = (topics.CLOCK, topics.JOINT_STATES, topics.CAMERA_IMAGE, topics.CAMERA_INFO,
+                        topics.GROUND_TRUTH, topics.OBJECT_STATE, topics.GRIPPER_STATE,
+                        topics.GRIPPER_ACCEL_CMD, topics.NORMAL_FORCE_CMD, topics.SUPERVISOR_STATUS,
+                        topics.ARM_COMMANDS, topics.GRIPPER_COMMANDS, topics.GRIPPER_DRIVER_STATUS)
 # How the jaws are driven: the simulator's own torque input, or through the Dynamixel driver on an
 # emulated Protocol 2.0 bus (regrasp_hardware.emulated_gripper) whose motor currents drive the sim.
 HARDWARE_GRIPPERS = ("none", "emulated")
@@ -126,6 +131,16 @@ class RegraspSession:
         self.reset_client = self.client.create_client(ResetSim, topics.SIM_RESET)
         self.action = ActionClient(self.client, Regrasp, topics.REGRASP_ACTION)
         self._closed = False
+        if self.recorder is not None:
+            self._wait_for_recorder(nodes)
+
+    def _wait_for_recorder(self, nodes, timeout_s: float = 20.0) -> None:
+        """Before anything moves, the recorder subscribes to every topic of the graph's loop, so the
+        bag holds all that was sent (a topic discovered late would miss its first messages)."""
+        wanted = set(RECORDED_LOOP_TOPICS if nodes is None else ())
+        if not self.spin_until(lambda: wanted <= set(self.recorder.recorded_topics()), timeout_s):
+            missing = sorted(wanted - set(self.recorder.recorded_topics()))
+            raise RuntimeError(f"the recorder did not find the topics {missing} within {timeout_s} s")
 
     # -- observation ------------------------------------------------------------------------
     def _on_gt(self, msg) -> None:
