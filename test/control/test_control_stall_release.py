@@ -2,6 +2,8 @@
 the end of its reach) with E already close to E'_d, instead of riding the arm to the end of it."""
 import os
 
+import pytest
+
 from regrasp_common.config import load_config
 from regrasp_control.core.state_machine import ControllerParams, Measurement, Phase, RegraspController
 
@@ -11,9 +13,9 @@ P = ControllerParams.from_config(CFG)
 DT = P.control_period
 
 
-def pump_with_a_limited_arm(variant: str, v_cap_fraction: float, steps: int = 3000):
+def pump_with_a_limited_arm(variant: str, v_cap_fraction: float, steps: int = 3000, sag: float = 1e-4):
     """The arm follows the commanded acceleration, but its speed saturates at a fraction of the
-    release velocity and then sags by 1 mm/s per 10 ms (the arm at its limits)."""
+    release velocity and then sags by `sag` per period (the arm at its limits)."""
     c = RegraspController(P, variant)
     c.start(0.2)
     v, y_w, t = 0.0, 0.0, 0.0
@@ -27,7 +29,7 @@ def pump_with_a_limited_arm(variant: str, v_cap_fraction: float, steps: int = 30
             v_release = (2.0 * (e_goal - c._run.toss.start_energy) / m) ** 0.5
             v_cap = v_cap_fraction * v_release
         capped = capped or v + cmd.accel * DT >= v_cap
-        v = v - 1e-4 if capped else v + cmd.accel * DT
+        v = v - sag if capped else v + cmd.accel * DT
         y_w += v * DT
         t += DT
         cmd = c.step(Measurement(t, y_w, v, 0.05, 0.0, t))
@@ -40,10 +42,21 @@ def test_regrasp_releases_when_the_rise_stalls_within_the_band():
     assert "stalled" in c.reason
 
 
-def test_a_stall_far_from_the_goal_energy_does_not_release():
+def test_a_stall_far_from_the_goal_energy_aborts_into_a_hold():
+    """19 % short of E'_d: the arm cannot give the toss its energy. Releasing would drop the bar far
+    below the goal; riding on would take the arm to the end of its reach: abort and hold."""
     c = pump_with_a_limited_arm("regrasp", v_cap_fraction=0.9)     # 19 % short: outside the band
-    assert c.phase in (Phase.ENERGY_PUMPING, Phase.ABORT), c.phase
-    assert "stalled" not in c.reason
+    assert c.phase == Phase.ABORT, c.phase
+    assert "cannot give the toss its energy" in c.reason
+    cmd = c.safe_hold_command()
+    assert cmd.normal_force >= P.hold_safety_factor * P.mass * 9.81 / P.mu - 1e-9
+
+
+@pytest.mark.parametrize("fraction, phase", [(0.995, Phase.RELEASE_BRAKE), (0.9, Phase.ABORT)])
+def test_a_flat_rise_is_a_stall_too(fraction, phase):
+    """An arm at its velocity limit holds the speed flat instead of letting it sag."""
+    c = pump_with_a_limited_arm("regrasp", v_cap_fraction=fraction, sag=0.0)
+    assert c.phase == phase, (c.phase, c.reason)
 
 
 def test_the_paper_variant_keeps_pumping_as_written():

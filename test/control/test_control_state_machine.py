@@ -65,7 +65,8 @@ def test_stale_object_state_aborts_into_safe_hold():
     cmd = None
     while c.phase != Phase.ABORT and t < 1.0:
         t += DT
-        cmd = c.step(meas(t, stamp=0.0, valid=False, v_w=0.5))
+        # The arm follows the toss (its speed rises), so the only fault is the camera's silence.
+        cmd = c.step(meas(t, stamp=0.0, valid=False, v_w=0.5 + 5.0 * t))
     assert t == pytest.approx(P.tracking_timeout, abs=2 * DT)
     assert "stale" in c.outcome.reason
     assert_safe_hold(c, cmd)

@@ -53,3 +53,19 @@ def test_goal_at_an_end_of_the_bar(fresh, y_goal):
     gt = fresh.s.ground_truth
     assert gt.in_jaws and abs(gt.gripper_velocity) <= 0.01
     assert fresh.s.status.normal_force_cmd >= fresh.holding_force
+
+
+def test_a_toss_the_arm_cannot_give_aborts_into_a_hold():
+    """A goal the arm cannot toss the bar to: with its joints limited to 2 rad/s the gripper cannot
+    reach the release speed. The supervisor sees the rise stall far from E'_d, fails the goal with
+    that reason (instead of riding the arm to the end of its reach) and holds the bar."""
+    from faults_harness import assert_safe_hold
+    rig = FaultRig(overrides={"arm_controller": {"max_joint_velocity": 2.0}})
+    try:
+        rig.s.reset(0.05)
+        rig.spin_sim(0.02)
+        result = rig.result(rig.s.send_goal(0.2))
+        report = rig.watch_hold(result)
+        assert_safe_hold(rig, report, r"cannot give the toss its energy")
+    finally:
+        rig.s.close()

@@ -75,9 +75,33 @@ def compensated_goal_energy(mass: float, y_start: float, y_catch: float, f_min: 
     return energy(mass, y_start, v)
 
 
-# A stall is a drop of the gripper's upward speed by this much below its peak (m/s): more than
-# the tracking jitter of a velocity-driven arm, far less than any braking.
+# The rise has stalled when the gripper's upward speed dropped this much below its peak (m/s: more
+# than the tracking jitter of a velocity-driven arm, far less than any braking), or has not grown
+# by STALL_SPEED_DROP for STALL_TIME.
 STALL_SPEED_DROP = 1e-3
+STALL_TIME = 0.05          # s
+# A flat rise far from E'_d is the arm's limit only if the law (14) asked for speed: more than
+# twice STALL_SPEED_DROP within STALL_TIME.
+STALL_ACCEL = 2.0 * STALL_SPEED_DROP / STALL_TIME   # m/s^2
+
+
+@dataclass
+class RiseMonitor:
+    """Watches the gripper's rise in the energy pumping for a stall (an arm at its limits)."""
+
+    peak_velocity: float = 0.0       # fastest upward speed so far, m/s
+    rise_velocity: float = 0.0       # speed when the rise last grew by STALL_SPEED_DROP, m/s
+    rise_time: float = -math.inf     # and when, s
+    dropped: bool = False            # the last update saw the speed fall below the peak
+
+    def update(self, t: float, gripper_velocity: float) -> bool:
+        """Feed one control period; True when the rise has stalled (dropped, or flat)."""
+        v = gripper_velocity
+        if v > self.rise_velocity + STALL_SPEED_DROP or self.rise_time == -math.inf:
+            self.rise_velocity, self.rise_time = v, t
+        self.peak_velocity = max(self.peak_velocity, v)
+        self.dropped = 0.0 < v < self.peak_velocity - STALL_SPEED_DROP
+        return self.dropped or t - self.rise_time > STALL_TIME
 
 
 @dataclass(frozen=True)
@@ -112,14 +136,7 @@ class EnergyToss:
         gap = self.goal_energy - self.held_energy(gripper_velocity)
         return gripper_velocity > 0.0 and gap <= self.release_tolerance * gap0
 
-    def stalled(self, gripper_velocity: float, peak_velocity: float, band: float) -> bool:
-        """The gripper slows while (14) still asks to speed up, with E within `band` of E'_d.
-
-        The law converges only asymptotically, so near E'_d it asks for little acceleration;
-        an arm at its joint limits then slows instead, and E never reaches the tolerance. The
-        bar already has all but a fraction `band` of the energy: release it now rather than
-        ride the arm to the end of its reach.
-        """
+    def gap_fraction(self, gripper_velocity: float) -> float:
+        """(E'_d - E) / (E'_d - E_o): 1 at the start, 0 at the goal energy."""
         gap0 = self.goal_energy - self.start_energy
-        gap = self.goal_energy - self.held_energy(gripper_velocity)
-        return 0.0 < gripper_velocity < peak_velocity - STALL_SPEED_DROP and gap <= band * gap0
+        return (self.goal_energy - self.held_energy(gripper_velocity)) / gap0 if gap0 > 0.0 else 0.0

@@ -16,11 +16,11 @@ from __future__ import annotations
 import dataclasses
 import enum
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from regrasp_control.core import clqr as clqr_mod
 from regrasp_control.core.estimator import AT_REST, NO_BIAS, BarStateFilter
-from regrasp_control.core.energy import (EnergyToss, compensated_goal_energy, energy, goal_energy,
+from regrasp_control.core.energy import (STALL_ACCEL, EnergyToss, RiseMonitor, compensated_goal_energy, energy, goal_energy,
                                          needs_toss, release_velocity)
 from regrasp_control.core.friction import (G, friction_force, net_tangential_force,
                                            no_slip_normal_force)
@@ -235,7 +235,8 @@ class _Run:
     integral: float = 0.0                 # of y - y_d over the slide's rest periods, m s
     rest_y: float = math.nan              # filtered y when the bar was last seen moving (settle rule)
     clamped_at_rest: bool = False         # the filter has pinned the bar at rest under a clamp
-    peak_velocity: float = 0.0            # fastest upward gripper speed of the energy pumping, m/s
+    rise: RiseMonitor = field(default_factory=RiseMonitor)   # stall watch of the energy pumping
+    last_accel: float = 0.0               # the law's (14) last command, m/s^2
 
 
 class RegraspController:
@@ -482,18 +483,26 @@ class RegraspController:
             self._go(m.t, Phase.RELEASE_BRAKE, f"E reached E'_d within {self.p.release_tolerance:g} of the gap "
                                                f"at y_w_dot = {m.gripper_velocity:.4f} m/s: release")
             return self._release(run, m)
-        if self.options.release_on_stall and run.toss.stalled(m.gripper_velocity, run.peak_velocity,
-                                                              self.p.stall_band):
-            self._go(m.t, Phase.RELEASE_BRAKE, f"the gripper's rise stalled at y_w_dot = {m.gripper_velocity:.4f} m/s "
-                                               f"(peak {run.peak_velocity:.4f}) within {self.p.stall_band:g} of "
-                                               "the energy gap: release")
-            return self._release(run, m)
-        run.peak_velocity = max(run.peak_velocity, m.gripper_velocity)
+        if self.options.release_on_stall and run.rise.update(m.t, m.gripper_velocity):
+            gap = run.toss.gap_fraction(m.gripper_velocity)
+            if gap <= self.p.stall_band:
+                # Near E'_d (14) asks for ever less: a flat or falling rise there is the asymptote or
+                # the arm at its limits; the bar has all but `gap` of the energy, and lambda takes it.
+                self._go(m.t, Phase.RELEASE_BRAKE, f"the gripper's rise stalled at y_w_dot = "
+                                                   f"{m.gripper_velocity:.4f} m/s (peak {run.rise.peak_velocity:.4f}) "
+                                                   f"with E {gap:.2%} short of E'_d, within energy.stall_band: release")
+                return self._release(run, m)
+            if run.rise.dropped or run.last_accel > STALL_ACCEL:
+                self._finish(m.t, Phase.ABORT, f"the arm cannot give the toss its energy: the gripper's rise "
+                                               f"stalled at y_w_dot = {m.gripper_velocity:.4f} m/s with E "
+                                               f"{gap:.1%} short of E'_d (joint limits or reach?)")
+                return self.safe_hold_command(m)
         if m.t - run.t_start > self.p.max_toss_time:
             self._finish(m.t, Phase.ABORT, f"energy pumping did not reach E'_d in energy.max_duration "
                                            f"{self.p.max_toss_time} s")
             return self.safe_hold_command(m)
         a = run.toss.accel(math.inf, m.gripper_velocity)
+        run.last_accel = a
         return self._held_command(a, m, run)
 
     def _flight_command(self, run: _Run, m: Measurement) -> Command:
