@@ -15,6 +15,7 @@ from typing import Any, Mapping
 
 from regrasp_common import topics
 from regrasp_common.config import ConfigError
+from regrasp_common.params import stamp_seconds
 from regrasp_common.ros_env import ensure_ros_environment
 
 # Sim time the bar is watched after the result, to see that it stays held and at rest.
@@ -148,7 +149,7 @@ class RegraspSession:
 
     def _on_status(self, msg) -> None:
         self.status = msg
-        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        t = stamp_seconds(msg.header.stamp)
         if not self.phase_log or self.phase_log[-1]["name"] != msg.phase_name:
             if self.phase_log:
                 self.phase_log[-1]["end_s"] = t
@@ -157,7 +158,7 @@ class RegraspSession:
 
     def sim_time(self) -> float:
         gt = self.ground_truth
-        return math.nan if gt is None else gt.header.stamp.sec + gt.header.stamp.nanosec * 1e-9
+        return math.nan if gt is None else stamp_seconds(gt.header.stamp)
 
     def spin_until(self, predicate, timeout_s: float) -> bool:
         return self.graph.spin_until(predicate, timeout_s)

@@ -33,6 +33,18 @@ def _descriptor(name: str, tp, meta) -> ParameterDescriptor:
     return d
 
 
+def declare_float(node, name: str, default: float, description: str, lo: float, hi: float) -> float:
+    """Declare one node-specific floating-point parameter with its description and range."""
+    desc = ParameterDescriptor(name=name, description=description,
+                               floating_point_range=[FloatingPointRange(from_value=lo, to_value=hi, step=0.0)])
+    return float(node.declare_parameter(name, float(default), desc).value)
+
+
+def stamp_seconds(stamp) -> float:
+    """A builtin_interfaces/Time as seconds."""
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
 def declare_section(node, section: str):
     """Declare `section.*` on the node (values from --params-file) and return the dataclass.
 

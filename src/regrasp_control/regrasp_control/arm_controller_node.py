@@ -21,7 +21,7 @@ import math
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import AccelStamped
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -29,6 +29,7 @@ from std_msgs.msg import Float64MultiArray
 from regrasp_common import qos, topics
 from regrasp_common.config import ConfigError
 from regrasp_common.node_main import run_node
+from regrasp_common.params import declare_float, stamp_seconds
 from regrasp_control.arm import ArmKinematics, JointLimits, TaskGains, VerticalAccelerationLaw
 from regrasp_interfaces.msg import GripperState
 
@@ -41,16 +42,6 @@ MAX_STEP = 0.1
 JUMP_SLACK_RAD = 0.01
 # How often, at most, a binding limit is repeated on /diagnostics and in the log (node clock, s).
 REPORT_PERIOD = 1.0
-
-
-def declare_float(node: Node, name: str, default: float, description: str, lo: float, hi: float) -> float:
-    desc = ParameterDescriptor(name=name, description=description,
-                               floating_point_range=[FloatingPointRange(from_value=lo, to_value=hi, step=0.0)])
-    return float(node.declare_parameter(name, float(default), desc).value)
-
-
-def stamp_seconds(stamp) -> float:
-    return stamp.sec + stamp.nanosec * 1e-9
 
 
 class ArmControllerNode(Node):

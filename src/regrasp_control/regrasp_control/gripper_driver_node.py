@@ -14,25 +14,19 @@ hold_period [s].
 """
 from __future__ import annotations
 
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
 from regrasp_common import qos, topics
 from regrasp_common.config import ConfigError
 from regrasp_common.node_main import run_node
+from regrasp_common.params import declare_float
 from regrasp_control.gripper import ForceHold, JawDrive, JawTorques
 from regrasp_interfaces.msg import GripperDriverStatus, NormalForceCommand
 
 NODE_NAME = "gripper_driver"
 # Repeat a saturation warning at most this often (s).
 REPORT_PERIOD = 1.0
-
-
-def declare_float(node: Node, name: str, default: float, description: str, lo: float, hi: float) -> float:
-    desc = ParameterDescriptor(name=name, description=description,
-                               floating_point_range=[FloatingPointRange(from_value=lo, to_value=hi, step=0.0)])
-    return float(node.declare_parameter(name, float(default), desc).value)
 
 
 class GripperDriverNode(Node):

@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 
 from geometry_msgs.msg import AccelStamped
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.node import Node
 from rclpy.time import Time
@@ -29,7 +29,7 @@ from rclpy.time import Time
 from regrasp_common import qos, topics
 from regrasp_common.config import ConfigError
 from regrasp_common.node_main import run_node
-from regrasp_common.params import declare_config
+from regrasp_common.params import declare_config, declare_float, stamp_seconds
 from regrasp_control.core.state_machine import replace_options
 from regrasp_control.core import (PRESETS, ControllerParams, Measurement, Phase, RegraspController,
                                   controller_options)
@@ -45,10 +45,6 @@ WORLD_FRAME = "world"
 ON_TIME_PERIODS = 2.5
 # A gripper state older than the newest object state by more than this is late (s; as the state machine).
 LATE_SLACK_S = 1e-6
-
-
-def stamp_seconds(stamp) -> float:
-    return stamp.sec + stamp.nanosec * 1e-9
 
 
 def object_state_fault(msg: ObjectState, previous: ObjectState | None) -> str:
@@ -71,11 +67,9 @@ class SupervisorNode(Node):
             "controller_variant", variant_default,
             ParameterDescriptor(description="Controller: " + ", ".join(PRESETS)
                                 + " (default: controller.variant of the config)")).value
-        self.gripper_state_timeout = self.declare_parameter(
-            "gripper_state_timeout", 0.05,
-            ParameterDescriptor(description="No gripper state for this long: the arm controller is "
-                                            "taken as dead, the goal aborts and the jaws clamp [s]",
-                                floating_point_range=[FloatingPointRange(from_value=1e-3, to_value=10.0)])).value
+        self.gripper_state_timeout = declare_float(
+            self, "gripper_state_timeout", 0.05, "No gripper state for this long: the arm controller is "
+            "taken as dead, the goal aborts and the jaws clamp [s]", 1e-3, 10.0)
         compensate = self.declare_parameter(
             "compensate_toss_loss", "",
             ParameterDescriptor(description="Override the variant's toss-loss compensation (raise E'_d by "
