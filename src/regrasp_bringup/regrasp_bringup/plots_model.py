@@ -18,6 +18,14 @@ def _mark_phases(ax, res) -> None:
                     rotation=90, va="top", ha="left", fontsize=6, color="0.4")
 
 
+def _save(fig, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def write_model_plots(res, cfg, directory: Path) -> list[Path]:
     """Write fig4_height.png, fig5_energy.png and fig6_inputs.png; returns their paths."""
     import matplotlib
@@ -39,10 +47,7 @@ def write_model_plots(res, cfg, directory: Path) -> list[Path]:
     ax.set_title("Fig. 4 equivalent: the bar's height")
     ax.legend(fontsize=7)
     _mark_phases(ax, res)
-    paths.append(directory / "fig4_height.png")
-    fig.tight_layout()
-    fig.savefig(paths[-1], dpi=120)
-    plt.close(fig)
+    paths.append(_save(fig, directory / "fig4_height.png"))
 
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(t, res.energy, label="E (10) of the bar relative to the jaws")
@@ -52,10 +57,7 @@ def write_model_plots(res, cfg, directory: Path) -> list[Path]:
     ax.set_title("Fig. 5 equivalent: energy")
     ax.legend(fontsize=7)
     _mark_phases(ax, res)
-    paths.append(directory / "fig5_energy.png")
-    fig.tight_layout()
-    fig.savefig(paths[-1], dpi=120)
-    plt.close(fig)
+    paths.append(_save(fig, directory / "fig5_energy.png"))
 
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     ax1.plot(t, res.a)
@@ -68,8 +70,5 @@ def write_model_plots(res, cfg, directory: Path) -> list[Path]:
     ax2.set_ylabel("force [N]")
     ax2.legend(fontsize=7)
     _mark_phases(ax2, res)
-    paths.append(directory / "fig6_inputs.png")
-    fig.tight_layout()
-    fig.savefig(paths[-1], dpi=120)
-    plt.close(fig)
+    paths.append(_save(fig, directory / "fig6_inputs.png"))
     return paths

@@ -121,17 +121,24 @@ def section_to_mapping(obj) -> dict[str, Any]:
     return {f.name: getattr(obj, f.name) for f in fields(obj)}
 
 
-def read_yaml(path: str | Path) -> dict[str, Any]:
-    """The shared section mapping of a params file (its `/**` block), or of a plain mapping."""
+def read_yaml_mapping(path: str | Path, what: str = "config file", error: type[Exception] = ConfigError) -> dict:
+    """A YAML file that must hold a mapping; `error` names the file and what is wrong with it."""
     p = Path(path)
     if not p.is_file():
-        raise ConfigError(f"config file '{p}' does not exist")
+        raise error(f"{what} '{p}' does not exist")
     try:
         doc = yaml.safe_load(p.read_text())
     except yaml.YAMLError as exc:
-        raise ConfigError(f"config file '{p}' is not valid YAML: {exc}") from exc
+        raise error(f"{what} '{p}' is not valid YAML: {exc}") from exc
     if not isinstance(doc, Mapping):
-        raise ConfigError(f"config file '{p}' must hold a mapping, got {type(doc).__name__}")
+        raise error(f"{what} '{p}' must hold a mapping, got {type(doc).__name__}")
+    return dict(doc)
+
+
+def read_yaml(path: str | Path) -> dict[str, Any]:
+    """The shared section mapping of a params file (its `/**` block), or of a plain mapping."""
+    p = Path(path)
+    doc = read_yaml_mapping(p)
     if WILDCARD in doc:
         block = doc[WILDCARD]
         if not isinstance(block, Mapping) or ROS_PARAMETERS not in block:

@@ -186,7 +186,7 @@ class SupervisorNode(Node):
         self._publish_status(cmd, header, blind)
 
     def _last_step_t(self) -> float:
-        t = self.controller._last_t
+        t = self.controller.last_time
         return t if math.isfinite(t) else 0.0
 
     def _now(self) -> float:

@@ -100,9 +100,7 @@ def run(args) -> int:
         session.close()
 
     summary = write_report(bag_dir, out, tolerance_m=cfg.supervision.goal_tolerance)
-    frames = write_frame_strip(bag_dir, summary.get("phases", []) and
-                               [{"name": p["name"], "start_s": p["start_s"]} for p in summary["phases"]],
-                               out / "frames.png")
+    frames = write_frame_strip(bag_dir, summary.get("phases", []), out / "frames.png")
     summary.update({
         "config": str(config), "arm": arm, "seed": args.seed,
         "controller": args.controller or cfg.controller.variant,

@@ -132,9 +132,7 @@ class EnergyToss:
 
     def reached(self, gripper_velocity: float) -> bool:
         """E has come within release_tolerance (relative) of E'_d, moving up."""
-        gap0 = self.goal_energy - self.start_energy
-        gap = self.goal_energy - self.held_energy(gripper_velocity)
-        return gripper_velocity > 0.0 and gap <= self.release_tolerance * gap0
+        return gripper_velocity > 0.0 and self.gap_fraction(gripper_velocity) <= self.release_tolerance
 
     def gap_fraction(self, gripper_velocity: float) -> float:
         """(E'_d - E) / (E'_d - E_o): 1 at the start, 0 at the goal energy."""

@@ -276,6 +276,11 @@ class RegraspController:
         return self._run is not None and self._phase not in TERMINAL
 
     @property
+    def last_time(self) -> float:
+        """Time of the newest step, s (-inf before the first)."""
+        return self._last_t
+
+    @property
     def y_goal(self) -> float:
         return self._run.y_goal if self._run is not None else math.nan
 

@@ -15,7 +15,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import yaml
+from regrasp_common.config import read_yaml_mapping
 
 # Without a calibration file: a pinhole guess with a 60 degree horizontal field of view.
 DEFAULT_HFOV_RAD = math.radians(60.0)
@@ -48,14 +48,7 @@ class CameraCalibration:
     @classmethod
     def load(cls, path: str | Path) -> "CameraCalibration":
         p = Path(path)
-        if not p.is_file():
-            raise CameraCalibrationError(f"camera calibration file '{p}' does not exist")
-        try:
-            doc = yaml.safe_load(p.read_text())
-        except yaml.YAMLError as exc:
-            raise CameraCalibrationError(f"camera calibration '{p}' is not valid YAML: {exc}") from exc
-        if not isinstance(doc, dict):
-            raise CameraCalibrationError(f"camera calibration '{p}' must be a mapping")
+        doc = read_yaml_mapping(p, "camera calibration file", CameraCalibrationError)
 
         def need(key):
             if key not in doc:
