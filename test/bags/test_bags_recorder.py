@@ -90,7 +90,7 @@ def test_bad_storage_and_existing_bag_are_refused(ros_context, tmp_path):
     from regrasp_bringup.bags import BagError
     from regrasp_bringup.recorder_node import RecorderNode
 
-    with pytest.raises(BagError, match="unknown storage 'zip'"):
+    with pytest.raises(BagError, match="storage = 'zip' is not one of mcap, sqlite3"):
         RecorderNode(topics=[], bag_dir=tmp_path / "a", storage="zip", context=ros_context)
     (tmp_path / "b").mkdir()
     with pytest.raises(BagError, match="exists already"):

@@ -25,19 +25,20 @@ import importlib
 import struct
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from regrasp_bringup.bags import STORAGES, BagError, BagWriter, regrasp_typestore
 from regrasp_bringup.bags.writer import offered_qos, qos_of_endpoint
 from regrasp_common.diagnostics import ERROR, OK, WARN, NodeDiagnostics, Status
+from regrasp_common.errors import ConfigError
 from regrasp_common.node_main import run_node
+from regrasp_common.params import declare_parameters
+from regrasp_common.spec import section_from_mapping, section_to_mapping, spec
 
 NODE_NAME = "recorder"
 # Depth of each recording subscription: room for bursts while the executor writes (an image is
@@ -90,6 +91,39 @@ def header_stamp_ns(data: bytes) -> int:
     return max(0, sec * 1_000_000_000 + nsec)
 
 
+def _period(description: str):
+    return spec(description, unit="s", lo=0.01, hi=60.0, default=0.5)
+
+
+@dataclass(frozen=True)
+class RecorderParameters:
+    """The node's parameters (RecorderNode's keyword arguments, where given, take their place)."""
+
+    bag_dir: str = spec(
+        "directory of the bag to create (must not exist); empty: bag_<date>_<time>", default=""
+    )
+    storage: str = spec("storage plugin", default="mcap", choices=STORAGES)
+    # No default: unset means every topic of the graph (rclpy cannot type an empty list).
+    topics: list[str] | None = spec(
+        "topics to record, 'name' or 'name:pkg/msg/Type'; unset: every topic of the graph "
+        "(of a namespaced recorder: those under its namespace, /clock and /rosout)",
+        default=None,
+    )
+    exclude: list[str] = spec(
+        "topics never recorded when recording the whole graph", default=list(DEFAULT_EXCLUDE)
+    )
+    stamp_source: str = spec(
+        "bag timestamp: 'receive' (time of arrival on this node's clock) or 'header' (the "
+        "message's header stamp where it has one)",
+        default="receive",
+        choices=STAMP_SOURCES,
+    )
+    flush_period_s: float = _period("how often the bag is written to disk (steady clock)")
+    discovery_period_s: float = _period(
+        "how often the graph is searched for new topics and publishers (steady clock)"
+    )
+
+
 def _default_bag_dir() -> str:
     return time.strftime("bag_%Y%m%d_%H%M%S")
 
@@ -111,20 +145,29 @@ class RecorderNode(Node):
         **node_kwargs,
     ):
         super().__init__(node_name, **node_kwargs)
-        p = self._declare_parameters()
-        self.bag_dir = Path(
-            bag_dir if bag_dir is not None else (p["bag_dir"] or _default_bag_dir())
-        )
-        self.storage = storage if storage is not None else p["storage"]
-        self.stamp_source = stamp_source if stamp_source is not None else p["stamp_source"]
-        if self.stamp_source not in STAMP_SOURCES:
-            raise BagError(
-                f"recorder: stamp_source '{self.stamp_source}' is not one of "
-                f"{', '.join(STAMP_SOURCES)}"
-            )
-        self.exclude = set(exclude if exclude is not None else p["exclude"])
-        if topics is None and p["topics"]:
-            topics = [tuple(t.split(":", 1)) if ":" in t else (t, None) for t in p["topics"]]
+        given = {
+            k: v
+            for k, v in dict(
+                storage=storage,
+                stamp_source=stamp_source,
+                exclude=exclude,
+                flush_period_s=flush_period_s,
+                discovery_period_s=discovery_period_s,
+            ).items()
+            if v is not None
+        }
+        try:
+            p = declare_parameters(self, RecorderParameters)
+            p = section_from_mapping(RecorderParameters, "", {**section_to_mapping(p), **given})
+        except ConfigError as exc:
+            raise BagError(f"recorder: {exc}") from exc
+        self.bag_dir = Path(bag_dir if bag_dir is not None else (p.bag_dir or _default_bag_dir()))
+        self.storage = p.storage
+        self.stamp_source = p.stamp_source
+        self.exclude = {t for t in p.exclude if t}
+        wanted = [t for t in p.topics or [] if t]
+        if topics is None and wanted:
+            topics = [tuple(t.split(":", 1)) if ":" in t else (t, None) for t in wanted]
         # Wanted topics -> type (None: take it from the graph). None as a whole: everything.
         self._wanted: dict[str, str | None] | None = (
             None if topics is None else {name: typ for name, typ in topics}
@@ -141,12 +184,12 @@ class RecorderNode(Node):
 
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._flush_timer = self.create_timer(
-            flush_period_s if flush_period_s is not None else p["flush_period_s"],
+            p.flush_period_s,
             self.flush,
             clock=steady,
         )
         self._discovery_timer = self.create_timer(
-            discovery_period_s if discovery_period_s is not None else p["discovery_period_s"],
+            p.discovery_period_s,
             self._discover,
             clock=steady,
         )
@@ -161,86 +204,6 @@ class RecorderNode(Node):
             f"recording into {self.bag_dir} ({self.storage}); topics: "
             f"{'all' if self._wanted is None else ', '.join(self._wanted)}"
         )
-
-    def _declare_parameters(self) -> dict:
-        def d(desc, ptype, **kw):
-            return ParameterDescriptor(description=desc, type=ptype, **kw)
-
-        rng = [FloatingPointRange(from_value=0.01, to_value=60.0, step=0.0)]
-        self.declare_parameter(
-            "bag_dir",
-            "",
-            d(
-                "directory of the bag to create (must not exist); empty: bag_<date>_<time>",
-                ParameterType.PARAMETER_STRING,
-            ),
-        )
-        self.declare_parameter(
-            "storage",
-            "mcap",
-            d(f"storage plugin: {' or '.join(STORAGES)}", ParameterType.PARAMETER_STRING),
-        )
-        # No default: unset means every topic of the graph (rclpy cannot type an empty list).
-        self.declare_parameter(
-            "topics",
-            Parameter.Type.STRING_ARRAY,
-            d(
-                "topics to record, 'name' or 'name:pkg/msg/Type'; unset: every topic of the graph "
-                "(of a namespaced recorder: those under its namespace, /clock and /rosout)",
-                ParameterType.PARAMETER_STRING_ARRAY,
-            ),
-        )
-        self.declare_parameter(
-            "exclude",
-            list(DEFAULT_EXCLUDE),
-            d(
-                "topics never recorded when recording the whole graph",
-                ParameterType.PARAMETER_STRING_ARRAY,
-            ),
-        )
-        self.declare_parameter(
-            "stamp_source",
-            "receive",
-            d(
-                "bag timestamp: 'receive' (time of arrival on this node's clock) or 'header' "
-                "(the message's header stamp where it has one)",
-                ParameterType.PARAMETER_STRING,
-            ),
-        )
-        self.declare_parameter(
-            "flush_period_s",
-            0.5,
-            d(
-                "how often the bag is written to disk (steady clock) [s]",
-                ParameterType.PARAMETER_DOUBLE,
-                floating_point_range=rng,
-            ),
-        )
-        self.declare_parameter(
-            "discovery_period_s",
-            0.5,
-            d(
-                "how often the graph is searched for new topics and publishers (steady clock) [s]",
-                ParameterType.PARAMETER_DOUBLE,
-                floating_point_range=rng,
-            ),
-        )
-        get = self.get_parameter
-        return {
-            "bag_dir": get("bag_dir").value,
-            "storage": get("storage").value,
-            "topics": [t for t in self._optional("topics") or [] if t],
-            "exclude": [t for t in get("exclude").value if t],
-            "stamp_source": get("stamp_source").value,
-            "flush_period_s": get("flush_period_s").value,
-            "discovery_period_s": get("discovery_period_s").value,
-        }
-
-    def _optional(self, name: str):
-        try:
-            return self.get_parameter(name).value
-        except ParameterUninitializedException:
-            return None
 
     # --- subscriptions ------------------------------------------------------------------------
     def _publisher_qos(self, topic: str) -> tuple[bool, bool] | None:

@@ -23,7 +23,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from regrasp_common.config import ConfigError
+from regrasp_common.errors import ConfigError
+from regrasp_common.spec import section_from_mapping, spec
 
 KILLABLE_NODES = ("supervisor", "gripper_driver", "tracker", "arm_motion")
 # Former names that still work on the command line.
@@ -43,11 +44,11 @@ KINDS = ("kill", "bus", "toss_scale", "frame_drop", "frame_freeze")
 # How long frame_freeze repeats the last frame (s of sim time).
 FRAME_FREEZE_S = 0.1
 TOSS_SCALE_MAX = 10.0
-# The simulator's parameters for the plant/sensor kinds (node-level, not a config section).
+# The simulator's parameters for the plant/sensor kinds (node-level, not a config section):
+# SimInjection's fields under this prefix.
+SIM_PREFIX = "inject"
 SIM_PARAMETERS = {
-    "toss_scale": "inject.toss_scale",
-    "frame_drop": "inject.frame_drop",
-    "frame_freeze": "inject.frame_freeze",
+    name: f"{SIM_PREFIX}.{name}" for name in ("toss_scale", "frame_drop", "frame_freeze")
 }
 
 
@@ -73,9 +74,26 @@ class BusFault:
 class SimInjection:
     """What the simulator does to the plant and the camera (no injection: the defaults)."""
 
-    toss_scale: float = 1.0
-    frame_drop: float = 0.0
-    frame_freeze: str = ""  # a phase name, or empty
+    toss_scale: float = spec(
+        "fault injection: scale of the toss's release velocity (set by --inject)",
+        lo=0.0,
+        lo_open=True,
+        hi=TOSS_SCALE_MAX,
+        default=1.0,
+    )
+    frame_drop: float = spec(
+        "fault injection: probability that a camera frame is lost (set by --inject)",
+        lo=0.0,
+        hi=1.0,
+        hi_open=True,
+        default=0.0,
+    )
+    frame_freeze: str = spec(
+        "fault injection: the phase at whose start the camera repeats its last frame for "
+        f"{FRAME_FREEZE_S} s; empty: none (set by --inject)",
+        default="",
+        choices=("", *PHASES),
+    )
 
     @property
     def active(self) -> bool:
@@ -86,17 +104,9 @@ class SimInjection:
 
     @classmethod
     def from_parameters(cls, values: dict) -> "SimInjection":
-        """From {parameter name: value} as the sim node read them; checked like a spec."""
-        out = cls(
-            toss_scale=float(values.get(SIM_PARAMETERS["toss_scale"], 1.0)),
-            frame_drop=float(values.get(SIM_PARAMETERS["frame_drop"], 0.0)),
-            frame_freeze=str(values.get(SIM_PARAMETERS["frame_freeze"], "")),
-        )
-        _check_toss_scale(out.toss_scale, SIM_PARAMETERS["toss_scale"])
-        _check_frame_drop(out.frame_drop, SIM_PARAMETERS["frame_drop"])
-        if out.frame_freeze:
-            _check_phase(out.frame_freeze, SIM_PARAMETERS["frame_freeze"])
-        return out
+        """From {parameter name: value} (SIM_PARAMETERS' names); checked against the spec."""
+        own = {k: values[name] for k, name in SIM_PARAMETERS.items() if name in values}
+        return section_from_mapping(cls, SIM_PREFIX, own)
 
 
 @dataclass(frozen=True)

@@ -16,3 +16,38 @@ def pad_force(torque: float, lever_arm: float) -> float:
     if not lever_arm > 0.0:
         raise ValueError(f"jaw lever_arm = {lever_arm!r} m must be positive")
     return float(torque) / float(lever_arm)
+
+
+# The params file's catch force (regrasp_common.sections.control.Catch): the least force a jaw
+# driver keeps on command silence and in a fault.
+CATCH_FORCE_KEY = "catch.normal_force"
+
+# Two opposing jaws share the paper's normal force f_N equally: each pad presses with f_N / JAWS.
+JAWS = 2
+
+
+def jaw_torque(normal_force: float, lever_arm: float) -> float:
+    """The torque on each jaw's actuator (N m) that gives the normal force f_N (N)."""
+    return float(normal_force) / JAWS * float(lever_arm)
+
+
+def normal_force_of(torque: float, lever_arm: float) -> float:
+    """The f_N (N) the two jaws give with `torque` (N m) on each actuator (with the torque limit:
+    the largest f_N the jaws can give)."""
+    return JAWS * float(torque) / float(lever_arm)
+
+
+def least_safe_force(own: float, own_name: str, catch_force: float | None) -> float:
+    """The least f_N a jaw driver keeps when its commands stop or its link fails (the safe-hold
+    rule, docs/faults.md): its own setting `own` (0: unset), at least the catch force of the
+    params file (catch.normal_force), which is also what an unset `own` means. 0 when neither is
+    given (the driver then keeps its last command only). ValueError naming both when `own` is
+    set below the catch force: that hold would let the bar slip out."""
+    if catch_force is not None and 0.0 < own < catch_force:
+        raise ValueError(
+            f"{own_name} = {own} N is below catch.normal_force = {catch_force} N: the grip kept "
+            "on silence and in a fault must be at least the catch clamp"
+        )
+    if own == 0.0 and catch_force is not None:
+        return float(catch_force)
+    return float(own)

@@ -11,7 +11,7 @@ from rclpy.parameter import Parameter
 
 from regrasp_common.config import SECTIONS, RegraspConfig
 from regrasp_common.errors import ConfigError
-from regrasp_common.spec import section_from_mapping
+from regrasp_common.spec import field_value, optional_type, section_from_mapping
 
 _PTYPE = {
     bool: ParameterType.PARAMETER_BOOL,
@@ -42,23 +42,8 @@ def _descriptor(name: str, tp, meta) -> ParameterDescriptor:
     elif tp is int and lo is not None and hi is not None:
         d.integer_range = [IntegerRange(from_value=int(lo), to_value=int(hi), step=0)]
     if meta.get("choices"):
-        d.additional_constraints = f"one of: {', '.join(meta['choices'])}"
+        d.additional_constraints = "one of: " + ", ".join(c or "''" for c in meta["choices"])
     return d
-
-
-def declare_float(node, name: str, default: float, description: str, lo: float, hi: float) -> float:
-    """Declare one node-specific floating-point parameter with its description and range."""
-    desc = ParameterDescriptor(
-        name=name,
-        description=description,
-        floating_point_range=[FloatingPointRange(from_value=lo, to_value=hi, step=0.0)],
-    )
-    from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-
-    try:
-        return float(node.declare_parameter(name, float(default), desc).value)
-    except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
-        raise ConfigError(f"parameter '{name}': {exc}") from exc
 
 
 def stamp_seconds(stamp) -> float:
@@ -112,50 +97,74 @@ def check_undeclared_overrides(node) -> None:
         _refuse_unknown(node, name, declared | {f"{s}." for s in SECTIONS})
 
 
-def _declare(node, full: str, value, desc) -> None:
+def _declare(node, full: str, value, desc):
     """declare_parameter, with rclpy's refusals (a wrong type, out of range) as a ConfigError
-    naming the key: exit 2 at start, not a traceback."""
+    naming the key: exit 2 at start, not a traceback. Returns the declared value (None for a
+    typed parameter left unset)."""
     from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 
     try:
-        node.declare_parameter(full, value, desc)
+        return node.declare_parameter(full, value, desc).value
     except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
         raise ConfigError(f"parameter '{full}': {exc}") from exc
 
 
-def declare_section(node, section: str):
-    """Declare `section.*` on the node (values from --params-file) and return the dataclass.
+def _declare_field(node, full: str, f, tp):
+    """Declare one spec field as the parameter `full`; its value, or None where an optional field
+    is left unset. A required field left unset is refused, naming it."""
+    tp, optional = optional_type(tp)
+    desc = _descriptor(full, tp, f.metadata)
+    default = (
+        f.default
+        if f.default is not dataclasses.MISSING
+        else f.default_factory()
+        if f.default_factory is not dataclasses.MISSING
+        else None
+    )
+    v = _declare(node, full, Parameter.Type(desc.type) if default is None else default, desc)
+    if v is None and not optional:
+        raise ConfigError(
+            f"missing parameter '{full}' ({f.metadata.get('description', '')}); "
+            "pass a config file with --ros-args --params-file"
+        )
+    return list(v) if v is not None and typing.get_origin(tp) is list else v
 
-    A missing value, an unknown key of the section, a value of the wrong type or out of range
-    raises ConfigError naming it, before the node runs.
-    """
-    cls = SECTIONS[section]
+
+def declare_parameters(node, cls, prefix: str = ""):
+    """Declare the spec fields of the dataclass `cls` as the node's parameters `prefix.field` (or
+    `field` without a prefix: a node's own parameters) and return the dataclass built from their
+    values. The one way a node reads parameters: descriptions, units, ranges and allowed values
+    (`additional_constraints`) come from the fields' `spec`, and a value of the wrong type, out
+    of range, not one of the choices or missing raises ConfigError naming it, before the node
+    runs."""
     hints = typing.get_type_hints(cls)
     values: dict[str, Any] = {}
-    _check_unknown_keys(node, section, cls)
     for f in dataclasses.fields(cls):
-        full = f"{section}.{f.name}"
-        tp = hints[f.name]
-        desc = _descriptor(full, tp, f.metadata)
-        has_default = (
-            f.default is not dataclasses.MISSING or f.default_factory is not dataclasses.MISSING
-        )
-        if has_default:
-            default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
-            _declare(node, full, default, desc)
-        else:
-            _declare(node, full, Parameter.Type(desc.type), desc)
-        p = node.get_parameter(full)
-        if p.type_ == p.Type.NOT_SET:
-            raise ConfigError(
-                f"missing parameter '{full}' ({f.metadata.get('description', '')}); "
-                "pass a config file with --ros-args --params-file"
-            )
-        v = p.value
-        if typing.get_origin(tp) is list:
-            v = list(v)
-        values[f.name] = v
-    return section_from_mapping(cls, section, values)
+        full = f"{prefix}.{f.name}" if prefix else f.name
+        v = _declare_field(node, full, f, hints[f.name])
+        if v is not None:
+            values[f.name] = v
+    return section_from_mapping(cls, prefix, values)
+
+
+def declare_section(node, section: str):
+    """Declare the config section `section.*` on the node (values from --params-file) and return
+    its dataclass; an unknown key of the section is refused too, with the closest known one."""
+    cls = SECTIONS[section]
+    _check_unknown_keys(node, section, cls)
+    return declare_parameters(node, cls, section)
+
+
+def declare_key(node, key: str):
+    """Declare one key of a config section (`section.field`, with that field's spec) on a node
+    that needs only it, and return its checked value; None when the params file does not set it."""
+    section, _, name = key.partition(".")
+    cls = SECTIONS[section]
+    f = {f.name: f for f in dataclasses.fields(cls)}[name]
+    tp, _ = optional_type(typing.get_type_hints(cls)[name])
+    desc = _descriptor(key, tp, f.metadata)
+    v = _declare(node, key, Parameter.Type(desc.type), desc)
+    return None if v is None else field_value(section, name, tp, v, f.metadata)
 
 
 def declare_config(node, sections) -> RegraspConfig:

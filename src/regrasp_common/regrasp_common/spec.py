@@ -9,6 +9,7 @@ import dataclasses
 import difflib
 import functools
 import math
+import types
 import typing
 from dataclasses import field, fields
 from typing import Any, Mapping
@@ -50,8 +51,25 @@ def _type_name(tp) -> str:
     return getattr(tp, "__name__", str(tp))
 
 
+def key_name(section: str, name: str) -> str:
+    """A field's full name: `section.name`, or `name` for a node's own parameters (section "")."""
+    return f"{section}.{name}" if section else name
+
+
+def optional_type(tp):
+    """(X, True) for the annotation `X | None`, else (tp, False)."""
+    args = typing.get_args(tp)
+    if typing.get_origin(tp) in (typing.Union, types.UnionType) and type(None) in args:
+        (inner,) = (a for a in args if a is not type(None))
+        return inner, True
+    return tp, False
+
+
 def _coerce(section: str, name: str, tp, value):
-    where = f"{section}.{name}"
+    where = key_name(section, name)
+    tp, optional = optional_type(tp)
+    if optional and value is None:
+        return None
     origin = typing.get_origin(tp)
     if tp is bool:
         if not isinstance(value, bool):
@@ -104,6 +122,14 @@ def _check_range(where: str, value, meta) -> None:
             raise ConfigError(f"{where} = {v!r}{unit} is out of range: it must be {op} {hi}")
 
 
+def field_value(section: str, name: str, tp, value, meta):
+    """One field's value coerced to its type and checked against its spec."""
+    value = _coerce(section, name, tp, value)
+    if value is not None:
+        _check_range(key_name(section, name), value, meta)
+    return value
+
+
 def section_from_mapping(cls, section: str, data: Mapping[str, Any]):
     """Build one section dataclass from a mapping, refusing missing, unknown and bad keys."""
     if not isinstance(data, Mapping):
@@ -124,9 +150,7 @@ def section_from_mapping(cls, section: str, data: Mapping[str, Any]):
                     f"missing key '{section}.{name}' ({f.metadata.get('description', '')})"
                 )
             continue
-        value = _coerce(section, name, hints[name], data[name])
-        _check_range(f"{section}.{name}", value, f.metadata)
-        kwargs[name] = value
+        kwargs[name] = field_value(section, name, hints[name], data[name], f.metadata)
     return cls(**kwargs)
 
 
@@ -140,4 +164,11 @@ def section_to_mapping(obj) -> dict[str, Any]:
     return {f.name: getattr(obj, f.name) for f in fields(obj)}
 
 
-__all__ = ["spec", "check_choices", "section_from_mapping", "section_to_mapping"]
+__all__ = [
+    "spec",
+    "check_choices",
+    "field_value",
+    "optional_type",
+    "section_from_mapping",
+    "section_to_mapping",
+]

@@ -19,10 +19,10 @@ nullspace_gain, damping.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from geometry_msgs.msg import AccelStamped
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -31,9 +31,11 @@ from regrasp_common import qos, topics
 from regrasp_common.config import ConfigError
 from regrasp_common.diagnostics import OK, WARN, NodeDiagnostics, Status
 from regrasp_common.node_main import run_node
-from regrasp_common.params import declare_float, now_seconds, stamp_seconds
+from regrasp_common.params import declare_parameters, now_seconds, stamp_seconds
+from regrasp_common.spec import spec
 from regrasp_control.arm import ArmKinematics, JointLimits, TaskGains, VerticalAccelerationLaw
 from regrasp_control.arm.joint_states import MAX_STEP, JointStateTracker
+from regrasp_description import ARM_JOINTS, ARMS, urdf_path
 from regrasp_interfaces.msg import GripperState
 
 NODE_NAME = "arm_motion"
@@ -42,82 +44,67 @@ WORLD_FRAME = "world"
 REPORT_PERIOD = 1.0
 
 
+def _gain(description: str, default: float, hi: float = 1000.0):
+    return spec(description, unit="1/s", lo=0.0, hi=hi, default=default)
+
+
+@dataclass(frozen=True)
+class ArmControllerParameters:
+    """The node's own parameters."""
+
+    arm: str = spec("Arm model (regrasp_description)", default="planar3", choices=ARMS)
+    urdf_path: str = spec(
+        "URDF of the arm with the gripper; empty: regrasp_description.urdf_path(arm)", default=""
+    )
+    max_joint_velocity: float = spec(
+        "Joint velocity limit; 0: each joint's URDF <limit velocity>",
+        unit="rad/s",
+        lo=0.0,
+        hi=100.0,
+        default=0.0,
+    )
+    max_joint_acceleration: float = spec(
+        "Joint acceleration limit on the command", unit="rad/s^2", lo=0.1, hi=1e5, default=400.0
+    )
+    command_timeout: float = spec(
+        "Silence on the accel command before stopping", unit="s", lo=1e-3, hi=10.0, default=0.05
+    )
+    stop_deceleration: float = spec(
+        "Vertical deceleration of the stop after a timeout",
+        unit="m/s^2",
+        lo=0.01,
+        hi=1000.0,
+        default=5.0,
+    )
+    position_gain: float = _gain("Horizontal place feedback", 10.0)
+    orientation_gain: float = _gain("Pitch (orientation) feedback", 10.0)
+    height_hold_gain: float = _gain("Height feedback while stopped", 10.0)
+    nullspace_gain: float = _gain("Redundant arms: pull to the start pose", 2.0)
+    damping: float = spec(
+        "Largest damping of the least squares near a singularity", lo=0.0, hi=10.0, default=0.05
+    )
+
+
 class ArmControllerNode(Node):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
-        arm = self.declare_parameter(
-            "arm",
-            "planar3",
-            ParameterDescriptor(description="Arm model: planar3 or iiwa (regrasp_description)"),
-        ).value
-        urdf = self.declare_parameter(
-            "urdf_path",
-            "",
-            ParameterDescriptor(
-                description="URDF of the arm with the gripper; "
-                "empty: regrasp_description.urdf_path(arm)"
-            ),
-        ).value
-        v_max = declare_float(
-            self,
-            "max_joint_velocity",
-            0.0,
-            "Joint velocity limit [rad/s]; 0: each joint's URDF <limit velocity>",
-            0.0,
-            100.0,
-        )
-        a_max = declare_float(
-            self,
-            "max_joint_acceleration",
-            400.0,
-            "Joint acceleration limit on the command [rad/s^2]",
-            0.1,
-            1e5,
-        )
-        self.command_timeout = declare_float(
-            self,
-            "command_timeout",
-            0.05,
-            "Silence on the accel command before stopping [s]",
-            1e-3,
-            10.0,
-        )
-        stop_decel = declare_float(
-            self,
-            "stop_deceleration",
-            5.0,
-            "Vertical deceleration of the stop after a timeout [m/s^2]",
-            0.01,
-            1000.0,
-        )
+        own = declare_parameters(self, ArmControllerParameters)
+        self.command_timeout = own.command_timeout
         gains = TaskGains(
-            position=declare_float(
-                self, "position_gain", 10.0, "Horizontal place feedback [1/s]", 0.0, 1000.0
-            ),
-            orientation=declare_float(
-                self, "orientation_gain", 10.0, "Pitch (orientation) feedback [1/s]", 0.0, 1000.0
-            ),
-            height_hold=declare_float(
-                self, "height_hold_gain", 10.0, "Height feedback while stopped [1/s]", 0.0, 1000.0
-            ),
-            nullspace=declare_float(
-                self,
-                "nullspace_gain",
-                2.0,
-                "Redundant arms: pull to the start pose [1/s]",
-                0.0,
-                1000.0,
-            ),
-            damping=declare_float(
-                self,
-                "damping",
-                0.05,
-                "Largest damping of the least squares near a singularity",
-                0.0,
-                10.0,
-            ),
+            position=own.position_gain,
+            orientation=own.orientation_gain,
+            height_hold=own.height_hold_gain,
+            nullspace=own.nullspace_gain,
+            damping=own.damping,
         )
-        self.kin, self.law = self._build(arm, urdf, v_max, a_max, gains, stop_decel)
+        self.kin, self.law = self._build(
+            own.arm,
+            own.urdf_path,
+            own.max_joint_velocity,
+            own.max_joint_acceleration,
+            gains,
+            own.stop_deceleration,
+        )
         self.joints = JointStateTracker(self.kin.joint_names, self.law.limits.max_velocity)
         self._last_cmd_time: float | None = None  # node clock at the last valid accel command
         self._last_cmd_stamp: float | None = None
@@ -132,16 +119,12 @@ class ArmControllerNode(Node):
         self.create_subscription(JointState, topics.JOINT_STATES, self.on_joint_states, qos.CONTROL)
         self.create_subscription(AccelStamped, topics.GRIPPER_ACCEL_CMD, self.on_accel, qos.CONTROL)
         self.get_logger().info(
-            f"arm '{arm}', joints {list(self.kin.joint_names)}, velocity limits "
+            f"arm '{own.arm}', joints {list(self.kin.joint_names)}, velocity limits "
             f"{np.round(self.law.limits.max_velocity, 3).tolist()} rad/s, acceleration limit "
-            f"{a_max} rad/s^2"
+            f"{own.max_joint_acceleration} rad/s^2"
         )
 
     def _build(self, arm, urdf, v_max, a_max, gains, stop_decel):
-        from regrasp_description import ARM_JOINTS, urdf_path
-
-        if arm not in ARM_JOINTS:
-            raise ConfigError(f"parameter arm = {arm!r} is not one of {', '.join(ARM_JOINTS)}")
         path = urdf or str(urdf_path(arm))
         try:
             kin = ArmKinematics.from_file(path, ARM_JOINTS[arm])

@@ -19,20 +19,22 @@ Parameters (besides use_sim_time): the params file's `jaws` section (lever_arm [
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
 from regrasp_common import qos, topics
 from regrasp_common.config import ConfigError
 from regrasp_common.diagnostics import OK, WARN, NodeDiagnostics, Status
+from regrasp_common.jaws import CATCH_FORCE_KEY, least_safe_force
 from regrasp_common.node_main import run_node
-from regrasp_common.params import declare_float, declare_section, now_seconds
+from regrasp_common.params import declare_key, declare_parameters, declare_section, now_seconds
+from regrasp_common.spec import spec
 from regrasp_control.gripper import ForceHold, JawDrive, JawTorques
 from regrasp_interfaces.msg import GripperDriverStatus, NormalForceCommand
 
 NODE_NAME = "gripper_driver"
-# The catch force of the params file (regrasp_common.sections.control.Catch): the least safe force.
-SAFE_FORCE_KEY = "catch.normal_force"
 # Silence of the supervisor taken as its death: 20 control periods at 1 kHz (s). Short, because the
 # bar may be in flight with f_min when it dies; a jitter longer than this only clamps for a moment.
 SILENCE_TIMEOUT_S = 0.02
@@ -42,43 +44,58 @@ HOLD_PERIOD_S = 0.001
 REPORT_PERIOD = 1.0
 
 
+@dataclass(frozen=True)
+class GripperDriverParameters:
+    """The node's own parameters (besides the params file's `jaws` and catch.normal_force)."""
+
+    silence_timeout: float = spec(
+        "No command for this long: hold the last clamping force",
+        unit="s",
+        lo=1e-3,
+        hi=10.0,
+        default=SILENCE_TIMEOUT_S,
+    )
+    hold_period: float = spec(
+        "Period of the torques sent while holding", unit="s", lo=1e-4, hi=1.0, default=HOLD_PERIOD_S
+    )
+    status_period: float = spec(
+        "Longest gap between two driver status messages while nothing changes; 0: every command",
+        unit="s",
+        lo=0.0,
+        hi=1.0,
+        default=0.01,
+    )
+    safe_force: float = spec(
+        "Least normal force the jaws keep when the supervisor goes silent; 0: the params file's "
+        "catch.normal_force (it must be at least the catch force)",
+        unit="N",
+        lo=0.0,
+        hi=500.0,
+        default=0.0,
+    )
+
+
 class GripperDriverNode(Node):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
         jaws = declare_section(self, "jaws")  # the same jaws as the simulator's or the servos'
         lever, limit = jaws.lever_arm, jaws.torque_limit
-        timeout = declare_float(
-            self,
-            "silence_timeout",
-            SILENCE_TIMEOUT_S,
-            "No command for this long: hold the last clamping force [s]",
-            1e-3,
-            10.0,
-        )
-        period = declare_float(
-            self,
-            "hold_period",
-            HOLD_PERIOD_S,
-            "Period of the torques sent while holding [s]",
-            1e-4,
-            1.0,
-        )
-        self.status_period = declare_float(
-            self,
-            "status_period",
-            0.01,
-            "Longest gap between two driver status messages while nothing changes; 0: every "
-            "command [s]",
-            0.0,
-            1.0,
-        )
+        own = declare_parameters(self, GripperDriverParameters)
+        self.status_period = own.status_period
         self._status_last = -float("inf")
         self._status_key = None
-        safe = self._safe_force()
         try:
-            self.hold = ForceHold(JawDrive(lever, limit), timeout, safe)
+            safe = least_safe_force(
+                own.safe_force, f"{NODE_NAME}.safe_force", declare_key(self, CATCH_FORCE_KEY)
+            )
+            self.hold = ForceHold(JawDrive(lever, limit), own.silence_timeout, safe)
         except ValueError as exc:
             raise ConfigError(str(exc)) from exc
+        if safe == 0.0:
+            self.get_logger().warning(
+                f"no safe_force and no {CATCH_FORCE_KEY}: the hold on silence keeps the last "
+                "force only"
+            )
         self._holding = False
         self.torque_pub = self.create_publisher(
             Float64MultiArray, topics.GRIPPER_COMMANDS, qos.CONTROL
@@ -89,7 +106,7 @@ class GripperDriverNode(Node):
         self.create_subscription(
             NormalForceCommand, topics.NORMAL_FORCE_CMD, self.on_command, qos.CONTROL
         )
-        self.hold_timer = self.create_timer(period, self.on_hold_timer)
+        self.hold_timer = self.create_timer(own.hold_period, self.on_hold_timer)
         self._last_out: JawTorques | None = None
         self.diagnostics = NodeDiagnostics(self)
         self.diagnostics.add("jaw torques", self.status)
@@ -97,34 +114,6 @@ class GripperDriverNode(Node):
             f"lever arm {lever} m, torque limit {limit} N m per jaw: f_N up to "
             f"{self.hold.drive.max_normal_force:.1f} N; on silence at least {safe:.2f} N"
         )
-
-    def _safe_force(self) -> float:
-        """The least force of the hold on silence: `safe_force`, else catch.normal_force."""
-        from rclpy.parameter import Parameter
-
-        safe = declare_float(
-            self,
-            "safe_force",
-            0.0,
-            "Least normal force the jaws keep when the supervisor goes silent; 0: the params "
-            "file's catch.normal_force (it must be at least the catch force) [N]",
-            0.0,
-            500.0,
-        )
-        catch = self.declare_parameter(SAFE_FORCE_KEY, Parameter.Type.DOUBLE).value
-        if catch is not None and safe > 0.0 and safe < catch:
-            raise ConfigError(
-                f"gripper_driver.safe_force = {safe} N is below {SAFE_FORCE_KEY} = {catch} N: the "
-                "hold on silence must clamp at least as hard as the catch"
-            )
-        if safe == 0.0 and catch is not None:
-            safe = float(catch)
-        if safe == 0.0:
-            self.get_logger().warning(
-                f"no safe_force and no {SAFE_FORCE_KEY}: the hold on silence keeps the last "
-                "force only"
-            )
-        return safe
 
     def on_command(self, msg: NormalForceCommand) -> None:
         now = now_seconds(self)

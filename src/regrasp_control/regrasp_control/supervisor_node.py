@@ -21,11 +21,11 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
 
 from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import AccelStamped
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.node import Node
 
@@ -33,8 +33,14 @@ from regrasp_common import qos, topics
 from regrasp_common.config import ConfigError
 from regrasp_common.diagnostics import ERROR, OK, NodeDiagnostics, Status
 from regrasp_common.node_main import run_node
-from regrasp_common.params import declare_config, declare_float, now_seconds, stamp_seconds
+from regrasp_common.params import (
+    declare_config,
+    declare_parameters,
+    now_seconds,
+    stamp_seconds,
+)
 from regrasp_common.sections.control import expected_object_age
+from regrasp_common.spec import spec
 from regrasp_common.throttle import Throttle
 from regrasp_control.core import (
     PRESETS,
@@ -113,6 +119,35 @@ def object_state_fault(
     return ""
 
 
+def _timeout(description: str):
+    return spec(description, unit="s", lo=1e-3, hi=10.0, default=0.05)
+
+
+@dataclass(frozen=True)
+class SupervisorParameters:
+    """The node's own parameters (the rest is the params file's sections, CONFIG_SECTIONS)."""
+
+    controller_variant: str = spec(
+        "Controller variant; empty: controller.variant of the config",
+        default="",
+        choices=("", *PRESETS),
+    )
+    gripper_driver_timeout: float = _timeout(
+        "No gripper driver status for this long (once one came) while a regrasp runs: the "
+        "gripper driver is taken as dead and the goal aborts; the jaws keep their last clamp"
+    )
+    gripper_state_timeout: float = _timeout(
+        "No gripper state for this long: the arm controller is taken as dead, the goal aborts "
+        "and the jaws clamp"
+    )
+    compensate_toss_loss: str = spec(
+        "Override the variant's toss-loss compensation (raise E'_d by the gripper's travel while "
+        "braking and f_min in flight): 'true', 'false', or empty for the variant's own",
+        default="",
+        choices=("", "true", "false"),
+    )
+
+
 class SupervisorNode(Node):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
@@ -120,49 +155,13 @@ class SupervisorNode(Node):
         variant_default = (
             self.cfg.controller.variant if self.cfg.controller is not None else "regrasp"
         )
-        variant = self.declare_parameter(
-            "controller_variant",
-            variant_default,
-            ParameterDescriptor(
-                description="Controller: "
-                + ", ".join(PRESETS)
-                + " (default: controller.variant of the config)"
-            ),
-        ).value
-        self.driver_status_timeout = declare_float(
-            self,
-            "gripper_driver_timeout",
-            0.05,
-            "No gripper driver status for this long (once one came) while a regrasp runs: the "
-            "gripper driver is taken as dead and the goal aborts; the jaws keep their last "
-            "clamp [s]",
-            1e-3,
-            10.0,
-        )
-        self.gripper_state_timeout = declare_float(
-            self,
-            "gripper_state_timeout",
-            0.05,
-            "No gripper state for this long: the arm controller is "
-            "taken as dead, the goal aborts and the jaws clamp [s]",
-            1e-3,
-            10.0,
-        )
-        compensate = self.declare_parameter(
-            "compensate_toss_loss",
-            "",
-            ParameterDescriptor(
-                description="Override the variant's toss-loss compensation (raise E'_d by "
-                "the gripper's travel while braking and f_min in flight): "
-                "'true', 'false', or empty for the variant's own"
-            ),
-        ).value
+        own = declare_parameters(self, SupervisorParameters)
+        self.driver_status_timeout = own.gripper_driver_timeout
+        self.gripper_state_timeout = own.gripper_state_timeout
+        variant = own.controller_variant or variant_default
+        compensate = own.compensate_toss_loss
         try:
             options = controller_options(variant)
-            if compensate not in ("", "true", "false"):
-                raise ValueError(
-                    f"compensate_toss_loss = {compensate!r} is not one of '', 'true', 'false'"
-                )
             if compensate:
                 options = replace_options(options, compensate_toss_loss=compensate == "true")
             self.controller = RegraspController(ControllerParams.from_config(self.cfg), options)

@@ -18,6 +18,7 @@ import os
 import tempfile
 from pathlib import Path
 
+from regrasp_common.sections.sim import ARMS
 from regrasp_description.urdf_gen import (
     DEFAULT_JAW,
     IIWA_JOINTS,
@@ -30,8 +31,10 @@ from regrasp_description.urdf_gen import (
     build_urdf,
 )
 
-ARMS = ("planar3", "iiwa")
+# The arms' names are the config's (sim.arm's choices); each has its joints here.
 ARM_JOINTS: dict[str, tuple[str, ...]] = {"planar3": PLANAR3_JOINTS, "iiwa": IIWA_JOINTS}
+if set(ARM_JOINTS) != set(ARMS):
+    raise ImportError(f"regrasp_description models the arms {sorted(ARM_JOINTS)}, not {ARMS}")
 # Joint angles (rad, ARM_JOINTS order) with the contact point at START_CONTACT and the gripper
 # level.
 START_POSE: dict[str, tuple[float, ...]] = {

@@ -17,9 +17,9 @@ distance from the contact point follows them as in the simulator).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 from geometry_msgs.msg import TransformStamped
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -27,10 +27,10 @@ from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 
 from regrasp_common import qos, topics
-from regrasp_common.config import ConfigError
 from regrasp_common.diagnostics import OK, WARN, NodeDiagnostics, Status
 from regrasp_common.node_main import run_node
-from regrasp_common.params import declare_float, declare_section, now_seconds
+from regrasp_common.params import declare_parameters, declare_section, now_seconds
+from regrasp_common.spec import spec
 from regrasp_common.throttle import Throttle
 from regrasp_description import ARMS, TIP_FRAME
 from regrasp_description.kinematic_tree import KinematicTree
@@ -67,22 +67,21 @@ def transform_msg(parent, child, xyz, quat, stamp) -> TransformStamped:
     return t
 
 
+@dataclass(frozen=True)
+class RobotStateParameters:
+    """The node's own parameters."""
+
+    arm: str = spec("Arm model", default="planar3", choices=ARMS)
+    tf_rate: float = spec(
+        "Most /tf messages per second of the node's clock", unit="Hz", lo=1.0, hi=1e4, default=100.0
+    )
+
+
 class RobotStateNode(Node):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
-        arm = self.declare_parameter(
-            "arm", "planar3", ParameterDescriptor(description=f"Arm model: {', '.join(ARMS)}")
-        ).value
-        if arm not in ARMS:
-            raise ConfigError(f"arm = {arm!r} is not one of {', '.join(ARMS)}")
-        rate = declare_float(
-            self,
-            "tf_rate",
-            100.0,
-            "Most /tf messages per second of the node's clock [Hz]",
-            1.0,
-            1e4,
-        )
+        own = declare_parameters(self, RobotStateParameters)
+        arm = own.arm
         self.bar = declare_section(self, "bar")
         cam = declare_section(self, "camera")
         distance = camera_distance(self.bar.length, self.bar.radius, cam.fov, cam.framing_margin)
@@ -90,7 +89,7 @@ class RobotStateNode(Node):
         self.tree = KinematicTree.from_urdf(self.description)
         self.positions: dict[str, float] = {}
         self.bar_y: float | None = None
-        self.throttle = Throttle(rate)
+        self.throttle = Throttle(own.tf_rate)
         self.sent = 0
 
         self.desc_pub = self.create_publisher(String, topics.ROBOT_DESCRIPTION, LATCHED)
@@ -109,7 +108,8 @@ class RobotStateNode(Node):
         self.diagnostics.add("tf", self.status)
         self.get_logger().info(
             f"robot model of '{arm}' ({len(self.tree.movable)} movable, {len(self.tree.fixed)} "
-            f"fixed joints, camera {distance:.3f} m from the contact point), /tf at most {rate} Hz"
+            f"fixed joints, camera {distance:.3f} m from the contact point), /tf at most "
+            f"{own.tf_rate} Hz"
         )
 
     def on_object_state(self, msg: ObjectState) -> None:

@@ -14,6 +14,7 @@ pause. One lock serialises the bus.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import threading
 import time
@@ -26,8 +27,9 @@ from std_srvs.srv import Trigger
 from regrasp_common import topics
 from regrasp_common.config import ConfigError
 from regrasp_common.diagnostics import ERROR, OK, STALE, WARN, NodeDiagnostics, Status
+from regrasp_common.jaws import CATCH_FORCE_KEY, least_safe_force
 from regrasp_common.node_main import run_node
-from regrasp_common.params import declare_section, now_seconds
+from regrasp_common.params import declare_key, declare_section, now_seconds
 from regrasp_common.qos import CONTROL
 from regrasp_hardware.dynamixel import bus as dxl_bus
 from regrasp_hardware.dynamixel.bus import DynamixelCommError, DynamixelServoError
@@ -37,9 +39,6 @@ from regrasp_hardware.dynamixel.gripper import (
     GripperDriverCore,
     GripperSettings,
 )
-
-# The catch force of the params file: the least safe force when hardware.safe_force is 0.
-SAFE_FORCE_KEY = "catch.normal_force"
 
 
 class DynamixelGripperNode(Node):
@@ -84,24 +83,18 @@ class DynamixelGripperNode(Node):
 
     def _with_safe_force(self, hw):
         """hardware.safe_force, else the params file's catch.normal_force (at least that)."""
-        import dataclasses
-
-        from rclpy.parameter import Parameter
-
-        catch = self.declare_parameter(SAFE_FORCE_KEY, Parameter.Type.DOUBLE).value
-        if catch is not None and 0.0 < hw.safe_force < catch:
-            raise ConfigError(
-                f"hardware.safe_force = {hw.safe_force} N is below {SAFE_FORCE_KEY} = {catch} N: "
-                "the grip kept on silence and in a fault must be at least the catch clamp"
+        try:
+            safe = least_safe_force(
+                hw.safe_force, "hardware.safe_force", declare_key(self, CATCH_FORCE_KEY)
             )
-        if hw.safe_force == 0.0 and catch is not None:
-            hw = dataclasses.replace(hw, safe_force=float(catch))
-        if hw.safe_force == 0.0:
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from exc
+        if safe == 0.0:
             self.get_logger().warning(
-                "no hardware.safe_force and no catch.normal_force: on silence and in a fault the "
+                f"no hardware.safe_force and no {CATCH_FORCE_KEY}: on silence and in a fault the "
                 "jaws keep the last command only"
             )
-        return hw
+        return dataclasses.replace(hw, safe_force=safe)
 
     def _on_command(self, msg: Float64MultiArray) -> None:
         with self._bus_lock:

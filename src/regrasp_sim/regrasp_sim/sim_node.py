@@ -30,11 +30,11 @@ from sensor_msgs.msg import CameraInfo, Image, JointState
 from std_msgs.msg import Float64MultiArray
 
 from regrasp_common import qos, topics
-from regrasp_common.config import ConfigError
 from regrasp_common.diagnostics import OK, WARN, NodeDiagnostics, Status
-from regrasp_common.inject import SIM_PARAMETERS, SimInjection
+from regrasp_common.inject import SIM_PREFIX, SimInjection
+from regrasp_common.jaws import CATCH_FORCE_KEY, jaw_torque, least_safe_force
 from regrasp_common.node_main import run_node
-from regrasp_common.params import declare_section
+from regrasp_common.params import declare_key, declare_parameters, declare_section
 from regrasp_interfaces.msg import BarGroundTruth, SupervisorStatus
 from regrasp_interfaces.srv import ResetSim
 from regrasp_sim.camera_faults import CameraFaults
@@ -130,33 +130,14 @@ class SimNode(Node):
 
     def _declare_jaw_safe_torque(self) -> None:
         """The jaws' hold on command silence: at least the catch force (catch.normal_force of the
-        params file, as the gripper driver's safe_force) through jaws.lever_arm, per jaw f/2."""
-        from rclpy.parameter import Parameter
-
-        catch = self.declare_parameter("catch.normal_force", Parameter.Type.DOUBLE).value
-        if catch is not None:
-            self.scene.set_jaw_safe_torque(0.5 * float(catch) * self.jaws.lever_arm)
+        params file, as the gripper driver's safe_force), as the torque of each jaw."""
+        safe = least_safe_force(0.0, "sim", declare_key(self, CATCH_FORCE_KEY))
+        self.scene.set_jaw_safe_torque(jaw_torque(safe, self.jaws.lever_arm))
 
     def _declare_injection(self) -> SimInjection:
         """The plant/sensor faults of `--inject` (regrasp_common.inject): node parameters that only
         the demo and the sweep set; the defaults inject nothing. Read them from `self.injection`."""
-        from rcl_interfaces.msg import ParameterDescriptor
-
-        defaults = SimInjection()
-        values = {}
-        for field, name in SIM_PARAMETERS.items():
-            values[name] = self.declare_parameter(
-                name,
-                getattr(defaults, field),
-                ParameterDescriptor(
-                    description=f"fault injection ({field}; regrasp_common.inject): "
-                    "set by `regrasp demo/sweep --inject`"
-                ),
-            ).value
-        try:
-            injection = SimInjection.from_parameters(values)
-        except ConfigError as exc:
-            raise ConfigError(f"sim: {exc}") from exc
+        injection = declare_parameters(self, SimInjection, SIM_PREFIX)
         if injection.active:
             self.get_logger().warning(f"fault injection: {injection}")
         return injection

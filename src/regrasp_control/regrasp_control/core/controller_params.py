@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from regrasp_common.jaws import normal_force_of
 from regrasp_common.sections.control import Fast, tracking_limit
 from regrasp_common.sections.jaws import Jaws
 from regrasp_common.sections.recovery import Recovery
@@ -149,7 +150,7 @@ def jaw_force_limit(cfg) -> float:
     if getattr(cfg, "sim", None) is None and getattr(cfg, "hardware", None) is None:
         return cfg.gripper.max_normal_force
     jaws = getattr(cfg, "jaws", None) or Jaws()
-    return 2.0 * jaws.torque_limit / jaws.lever_arm
+    return normal_force_of(jaws.torque_limit, jaws.lever_arm)
 
 
 def fast_settings(cfg) -> FastSettings:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-JAWS = 2  # two opposing jaws share f_N equally
+from regrasp_common.jaws import jaw_torque, normal_force_of
 
 
 @dataclass(frozen=True)
@@ -42,7 +42,7 @@ class JawDrive:
     @property
     def max_normal_force(self) -> float:
         """The largest f_N the two actuators can give."""
-        return JAWS * self.torque_limit / self.lever_arm
+        return normal_force_of(self.torque_limit, self.lever_arm)
 
     def torques_for(self, normal_force: float) -> JawTorques:
         f = normal_force
@@ -50,7 +50,7 @@ class JawDrive:
             raise ValueError(f"normal force must be a finite number of newtons, got {f!r}")
         if f < 0.0:
             raise ValueError(f"normal force must be >= 0 N (jaws can only press), got {f!r} N")
-        tau = (f / JAWS) * self.lever_arm
+        tau = jaw_torque(f, self.lever_arm)
         saturated = tau > self.torque_limit
         tau = min(tau, self.torque_limit)
-        return JawTorques(float(f), JAWS * tau / self.lever_arm, (tau, tau), saturated)
+        return JawTorques(float(f), normal_force_of(tau, self.lever_arm), (tau, tau), saturated)

@@ -26,7 +26,7 @@ import math
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
-from regrasp_common.jaws import pad_force
+from regrasp_common.jaws import jaw_torque, pad_force
 from regrasp_common.sections.jaws import Jaws
 from regrasp_hardware.dynamixel import control_table as ct
 from regrasp_hardware.dynamixel.bus import (
@@ -89,7 +89,7 @@ class GripperSettings:
             bus_watchdog=hw.bus_watchdog,
             command_timeout=hw.command_timeout,
             max_comm_failures=hw.max_comm_failures,
-            safe_torque=0.5 * hw.safe_force * jaws.lever_arm,
+            safe_torque=jaw_torque(hw.safe_force, jaws.lever_arm),
             release_on_stop=hw.release_on_stop,
         )
 
