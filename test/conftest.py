@@ -12,7 +12,7 @@ from regrasp_common.ros_env import ensure_ros_environment
 # cross-talk.
 _BASE_DOMAIN_ID = int(os.environ.get("REGRASP_TEST_DOMAIN_ID", 1 + os.getpid() % 100))
 # A pytest-xdist worker (gw0, gw1, ...) is a process of its own: 25 domains further on per worker
-# (test/demo_pool.py takes the domain 50 on as well, so two workers use four distinct ones).
+# (regrasp_testing.demo_pool takes the domain 50 on as well, so two workers use four distinct ones).
 _WORKER = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0")[2:] or 0)
 TEST_DOMAIN_ID = 1 + (_BASE_DOMAIN_ID - 1 + 25 * _WORKER) % 101
 # The nodes keep a user's own discovery range; the tests never take one: loopback only.

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from bags_synthetic import write_run_bag
+from regrasp_testing.bags_synthetic import write_run_bag
 
 from regrasp_bringup.bags import BagError, bag_info, open_bag
 from regrasp_bringup.cli import main as cli

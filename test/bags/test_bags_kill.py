@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 
 import pytest
-from bags_graph import spin_until
+from regrasp_testing.bags_graph import spin_until
 
 from regrasp_common import qos, topics
 from regrasp_common.ros_env import child_environment

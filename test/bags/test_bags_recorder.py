@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from bags_graph import TOPIC_TYPES, run_graph
+from regrasp_testing.bags_graph import TOPIC_TYPES, run_graph
 
 from regrasp_common import topics
 
@@ -100,9 +100,9 @@ def test_bad_storage_and_existing_bag_are_refused(ros_context, tmp_path):
 def test_a_namespaced_recorder_keeps_to_its_robot(ros_context, tmp_path):
     """Recording the whole graph in /robot1 takes /robot1's topics and /clock, not those of
     another robot or a tool on the same domain."""
-    from bags_graph import spin_until
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
+    from regrasp_testing.bags_graph import spin_until
     from rosgraph_msgs.msg import Clock
     from std_msgs.msg import String
 

@@ -7,7 +7,7 @@ from array import array
 
 import numpy as np
 import pytest
-from bags_graph import spin_until
+from regrasp_testing.bags_graph import spin_until
 
 from regrasp_bringup.bags.playback import PlaybackSchedule, clock_plan
 from regrasp_common import qos, topics

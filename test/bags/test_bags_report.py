@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from bags_synthetic import F_MAX, PHASES, T0, Y0, Y_END, Y_GOAL, write_run_bag
+from regrasp_testing.bags_synthetic import F_MAX, PHASES, T0, Y0, Y_END, Y_GOAL, write_run_bag
 
 from regrasp_bringup import reporting
 

@@ -4,7 +4,7 @@ idle before and after each test. A module picks the executor with RIG_EXECUTOR (
 from __future__ import annotations
 
 import pytest
-from faults_harness import FaultRig
+from regrasp_testing.faults import FaultRig
 
 
 @pytest.fixture(scope="module")

@@ -3,13 +3,13 @@
 A crash is the node leaving the executor and being destroyed (FaultRig.kill); the next test gets a
 fresh one. These run on rclpy's SingleThreadedExecutor: the EventsExecutor of this rclpy keeps
 running the callbacks of a node removed from it, which then hit destroyed handles.
-Each test checks the issue's safe hold (faults_harness.assert_safe_hold).
+Each test checks the issue's safe hold (regrasp_testing.faults.assert_safe_hold).
 """
 
 from __future__ import annotations
 
 import pytest
-from faults_harness import STALE, assert_safe_hold, last_object_state
+from regrasp_testing.faults import STALE, assert_safe_hold, last_object_state
 
 from regrasp_common import topics
 

@@ -10,7 +10,7 @@ fails the next ones, and a graph that refused goals after resets does not bring 
 from __future__ import annotations
 
 import pytest
-from faults_harness import assert_safe_hold, inject_object_state, stamp_s
+from regrasp_testing.faults import assert_safe_hold, inject_object_state, stamp_s
 
 pytestmark = pytest.mark.ros
 

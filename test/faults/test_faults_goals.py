@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from faults_harness import HELD_FOR_S, FaultRig, assert_safe_hold
+from regrasp_testing.faults import HELD_FOR_S, FaultRig, assert_safe_hold
 
 pytestmark = pytest.mark.ros
 

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 import pytest
-from faults_harness import (
+from regrasp_testing.faults import (
     HELD_FOR_S,
     STALE,
     Y_GOAL,

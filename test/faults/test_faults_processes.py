@@ -9,7 +9,7 @@ import os
 import signal
 
 import pytest
-from faults_harness import HELD_FOR_S, SIM_CONFIG, STALE, Y0, Y_GOAL
+from regrasp_testing.faults import HELD_FOR_S, SIM_CONFIG, STALE, Y0, Y_GOAL
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 

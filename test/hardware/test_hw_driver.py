@@ -4,7 +4,7 @@ import math
 import time
 
 import pytest
-from hw_helpers import emulated_core
+from regrasp_testing.hardware import emulated_core
 
 from regrasp_hardware.dynamixel import control_table as ct
 from regrasp_hardware.dynamixel.bus import DynamixelCommError

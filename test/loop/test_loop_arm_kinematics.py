@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from loop_urdfs import (
+from regrasp_testing.urdfs import (
     PLANAR_JOINTS,
     PLANAR_START,
     SERIAL7_JOINTS,

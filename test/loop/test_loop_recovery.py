@@ -1,7 +1,8 @@
 """Recovery end to end in the simulator, the tracker the only source of y, judged on the
 simulator's ground truth: a toss that falls short (`--inject toss_scale=0.7`) is tossed again and
 ends on the goal, a goal beyond one toss of a Franka-like arm takes two, and a camera that loses a
-fifth of its frames still regrasps. Slow: one demo each, two at a time (test/demo_pool.py)."""
+fifth of its frames still regrasps. Slow: one demo each, two at a time
+(regrasp_testing.demo_pool)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 TOLERANCE = 0.002
-# Each test's demo (test/demo_pool.py runs the selected ones two at a time).
+# Each test's demo (regrasp_testing.demo_pool runs the selected ones two at a time).
 CASES = {
     "test_a_short_toss_is_tossed_again_to_the_goal": ["--inject", "toss_scale=0.7"],
     "test_a_franka_like_arm_needs_two_tosses": [
@@ -24,7 +25,7 @@ CASES = {
 
 @pytest.fixture(scope="module")
 def demos(request, tmp_path_factory):
-    from demo_pool import DemoPool, selected
+    from regrasp_testing.demo_pool import DemoPool, selected
 
     keys = selected(request, lambda item: item.name if item.name in CASES else None)
     pool = DemoPool(
@@ -37,7 +38,8 @@ def demos(request, tmp_path_factory):
 
 
 @pytest.fixture
-def demo(demos, request) -> dict:
+def summary(demos, request) -> dict:
+    """The summary.json of this test's demo (CASES)."""
     run = demos.result(request.node.name)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-3000:]
     assert run.summary is not None
@@ -50,26 +52,23 @@ def assert_on_goal(s):
 
 
 @pytest.mark.slow
-def test_a_short_toss_is_tossed_again_to_the_goal(demo):
-    s = demo
-    assert_on_goal(s)
-    tosses = s["tosses"]
+def test_a_short_toss_is_tossed_again_to_the_goal(summary):
+    assert_on_goal(summary)
+    tosses = summary["tosses"]
     assert len(tosses) == 2
-    assert tosses[0]["y_caught"] < s["y_goal"] - TOLERANCE  # the first catch: below the goal
-    assert tosses[1]["y_caught"] > s["y_goal"]
-    est = s["estimate"]["nu_over_m"]
+    assert tosses[0]["y_caught"] < summary["y_goal"] - TOLERANCE  # the first catch: below the goal
+    assert tosses[1]["y_caught"] > summary["y_goal"]
+    est = summary["estimate"]["nu_over_m"]
     assert est["value"] is not None and abs(est["relative_error"]) < 0.1
 
 
 @pytest.mark.slow
-def test_a_franka_like_arm_needs_two_tosses(demo):
-    s = demo
-    assert_on_goal(s)
-    assert len(s["tosses"]) == 2
-    assert "2 tosses" in s["phases"][1]["reason"]
+def test_a_franka_like_arm_needs_two_tosses(summary):
+    assert_on_goal(summary)
+    assert len(summary["tosses"]) == 2
+    assert "2 tosses" in summary["phases"][1]["reason"]
 
 
 @pytest.mark.slow
-def test_a_fifth_of_the_frames_lost_still_regrasps(demo):
-    s = demo
-    assert_on_goal(s)
+def test_a_fifth_of_the_frames_lost_still_regrasps(summary):
+    assert_on_goal(summary)

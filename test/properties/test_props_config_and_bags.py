@@ -10,7 +10,7 @@ import shutil
 import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from props_common import CONFIG, PROPS
+from regrasp_testing.properties import CONFIG, PROPS
 
 from regrasp_bringup.bags import BagError, open_bag
 from regrasp_bringup.bags.recover import recover

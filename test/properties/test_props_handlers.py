@@ -14,7 +14,7 @@ import math
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from props_common import CONFIG, PROPS, Capture, any_float, finite, nanosec, sec
+from regrasp_testing.properties import CONFIG, PROPS, Capture, any_float, finite, nanosec, sec
 
 pytestmark = pytest.mark.ros
 

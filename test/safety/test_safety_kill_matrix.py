@@ -4,8 +4,8 @@ the dead node's fault. The same for the emulated Dynamixel bus going silent or a
 
 Each case is a `regrasp demo` process of its own (a killed node is gone for good). A demo is one
 single-threaded process, so the cases selected in a pytest run are started together on first use,
-two at a time, each on a ROS domain of its own (test/demo_pool.py); each test then judges its own
-summary.json.
+two at a time, each on a ROS domain of its own (regrasp_testing.demo_pool); each test then
+judges its own summary.json.
 One case per node runs in `make test-fast`; the rest are marked slow.
 """
 
@@ -47,7 +47,7 @@ def _case_of(item) -> tuple[str, str] | None:
 
 @pytest.fixture(scope="module")
 def matrix(request, tmp_path_factory):
-    from demo_pool import DemoPool, selected
+    from regrasp_testing.demo_pool import DemoPool, selected
 
     cases = {
         case: ["--inject", case[0], "--no-record", "--hardware-gripper", case[1]]
