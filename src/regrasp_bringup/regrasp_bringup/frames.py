@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from regrasp_common import topics
+from regrasp_common.stamps import stamp_seconds
 
 # Phases whose first frame goes into the strip, in the order of a regrasp.
 # Columns of each frame kept in the strip, as fractions of the width.
@@ -54,7 +55,7 @@ def write_frame_strip(
         i = 0
         for m in bag.messages([image_topic]):
             msg = bag.deserialize(m)
-            t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+            t = stamp_seconds(msg.header.stamp)
             while i < len(wanted) and t >= wanted[i][1]:
                 picked.append((wanted[i][0], _image_array(msg).copy()))
                 i += 1

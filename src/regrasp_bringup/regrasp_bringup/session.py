@@ -17,8 +17,8 @@ from typing import Any, Mapping
 from regrasp_common import topics
 from regrasp_common.config import ConfigError
 from regrasp_common.goal import regrasp_succeeded
-from regrasp_common.params import stamp_seconds
 from regrasp_common.ros_env import ensure_ros_environment
+from regrasp_common.stamps import stamp_seconds
 
 # Wall time a reset request is given before it is sent again, s.
 RESET_RETRY_S = 5.0

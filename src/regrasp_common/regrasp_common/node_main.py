@@ -21,6 +21,7 @@ import sys
 import time
 from typing import Callable
 
+from regrasp_common.errors import ConfigError
 from regrasp_common.ros_env import ensure_ros_environment
 
 EXIT_BAD_INPUT = 2
@@ -59,7 +60,6 @@ class StopRequest:
 
 def executor_kind() -> str:
     """The executor named by REGRASP_EXECUTOR (default single); a bad name is a ConfigError."""
-    from regrasp_common.config import ConfigError
 
     kind = os.environ.get(EXECUTOR_VAR, "") or "single"
     if kind not in EXECUTORS:
@@ -124,7 +124,6 @@ def set_nice(value: int) -> str:
 
 
 def nice_from_env() -> int:
-    from regrasp_common.config import ConfigError
 
     text = os.environ.get(NICE_VAR, "") or "0"
     try:
@@ -137,7 +136,6 @@ def nice_from_env() -> int:
 
 
 def rt_priority_from_env() -> int:
-    from regrasp_common.config import ConfigError
 
     text = os.environ.get(RT_PRIORITY_VAR, "") or "0"
     try:
@@ -162,7 +160,6 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None) -> 
     import rclpy
     from rclpy.executors import ExternalShutdownException
 
-    from regrasp_common.config import ConfigError
     from regrasp_common.params import check_undeclared_overrides
 
     try:

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import typing
 from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter
 
 from regrasp_common.config import SECTIONS, RegraspConfig
@@ -46,16 +48,6 @@ def _descriptor(name: str, tp, meta) -> ParameterDescriptor:
     return d
 
 
-def stamp_seconds(stamp) -> float:
-    """A builtin_interfaces/Time as seconds."""
-    return stamp.sec + stamp.nanosec * 1e-9
-
-
-def now_seconds(node) -> float:
-    """The node's clock (sim time where use_sim_time is set) in seconds."""
-    return node.get_clock().now().nanoseconds * 1e-9
-
-
 def _overrides(node) -> list[str]:
     """The names the node was given (its params files and -p)."""
     return [str(n) for n in (getattr(node, "_parameter_overrides", {}) or {})]
@@ -63,8 +55,6 @@ def _overrides(node) -> list[str]:
 
 def _refuse_unknown(node, name: str, known) -> None:
     """ConfigError for the override `name`, with the closest of `known` as a hint."""
-    import difflib
-
     close = difflib.get_close_matches(name, sorted(known), n=1)
     hint = f" (did you mean '{close[0]}'?)" if close else ""
     raise ConfigError(f"unknown parameter '{name}' for node '{node.get_name()}'{hint}")
@@ -101,8 +91,6 @@ def _declare(node, full: str, value, desc):
     """declare_parameter, with rclpy's refusals (a wrong type, out of range) as a ConfigError
     naming the key: exit 2 at start, not a traceback. Returns the declared value (None for a
     typed parameter left unset)."""
-    from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-
     try:
         return node.declare_parameter(full, value, desc).value
     except (InvalidParameterTypeException, InvalidParameterValueException) as exc:

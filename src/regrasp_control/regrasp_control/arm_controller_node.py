@@ -31,8 +31,9 @@ from regrasp_common import qos, topics
 from regrasp_common.config import ConfigError
 from regrasp_common.diagnostics import OK, WARN, NodeDiagnostics, Status
 from regrasp_common.node_main import run_node
-from regrasp_common.params import declare_parameters, now_seconds, stamp_seconds
+from regrasp_common.params import declare_parameters
 from regrasp_common.spec import spec
+from regrasp_common.stamps import now_seconds, stamp_seconds
 from regrasp_control.arm import ArmKinematics, JointLimits, TaskGains, VerticalAccelerationLaw
 from regrasp_control.arm.joint_states import MAX_STEP, JointStateTracker
 from regrasp_description import ARM_JOINTS, ARMS, urdf_path

@@ -29,8 +29,9 @@ from regrasp_common.config import ConfigError
 from regrasp_common.diagnostics import OK, WARN, NodeDiagnostics, Status
 from regrasp_common.jaws import CATCH_FORCE_KEY, least_safe_force
 from regrasp_common.node_main import run_node
-from regrasp_common.params import declare_key, declare_parameters, declare_section, now_seconds
+from regrasp_common.params import declare_key, declare_parameters, declare_section
 from regrasp_common.spec import spec
+from regrasp_common.stamps import now_seconds
 from regrasp_control.gripper import ForceHold, JawDrive, JawTorques
 from regrasp_interfaces.msg import GripperDriverStatus, NormalForceCommand
 

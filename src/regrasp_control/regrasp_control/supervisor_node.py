@@ -28,19 +28,17 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import AccelStamped
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.node import Node
+from rclpy.task import Future
+from std_msgs.msg import Header
 
 from regrasp_common import qos, topics
 from regrasp_common.config import ConfigError
 from regrasp_common.diagnostics import ERROR, OK, NodeDiagnostics, Status
 from regrasp_common.node_main import run_node
-from regrasp_common.params import (
-    declare_config,
-    declare_parameters,
-    now_seconds,
-    stamp_seconds,
-)
+from regrasp_common.params import declare_config, declare_parameters
 from regrasp_common.sections.control import expected_object_age
 from regrasp_common.spec import spec
+from regrasp_common.stamps import now_seconds, stamp_seconds, wall_stamp
 from regrasp_common.throttle import Throttle
 from regrasp_control.core import (
     PRESETS,
@@ -88,12 +86,6 @@ FUTURE_SLACK_S = 0.01
 # Slack on the camera schedule's oldest object state before a control step counts it as stale (s).
 STALE_SLACK_S = 5e-4
 ZERO_TIME = TimeMsg()
-
-
-def wall_stamp() -> TimeMsg:
-    """The system clock (the same on every process of the host) as a Time message."""
-    ns = time.time_ns()
-    return TimeMsg(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
 def object_state_fault(
@@ -397,8 +389,6 @@ class SupervisorNode(Node):
 
     # ---- outputs -----------------------------------------------------------------------------
     def _header(self, stamp):
-        from std_msgs.msg import Header
-
         return Header(stamp=stamp, frame_id=WORLD_FRAME)
 
     def _publish(self, cmd, stamp, m: Measurement) -> None:
@@ -506,8 +496,6 @@ class SupervisorNode(Node):
             self.get_logger().error(f"Regrasp goal refused: {why}")
             goal_handle.abort()
             return Regrasp.Result(y_final=math.nan, error=math.nan, success=False, reason=why)
-        from rclpy.task import Future
-
         self.controller.start(goal.y_goal, offset)
         self.goal_handle = goal_handle
         self.goal_future = Future()

@@ -29,8 +29,9 @@ from tf2_msgs.msg import TFMessage
 from regrasp_common import qos, topics
 from regrasp_common.diagnostics import OK, WARN, NodeDiagnostics, Status
 from regrasp_common.node_main import run_node
-from regrasp_common.params import declare_parameters, declare_section, now_seconds
+from regrasp_common.params import declare_parameters, declare_section
 from regrasp_common.spec import spec
+from regrasp_common.stamps import now_seconds
 from regrasp_common.throttle import Throttle
 from regrasp_description import ARMS, TIP_FRAME
 from regrasp_description.kinematic_tree import KinematicTree

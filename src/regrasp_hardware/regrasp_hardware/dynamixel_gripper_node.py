@@ -29,8 +29,9 @@ from regrasp_common.config import ConfigError
 from regrasp_common.diagnostics import ERROR, OK, STALE, WARN, NodeDiagnostics, Status
 from regrasp_common.jaws import CATCH_FORCE_KEY, least_safe_force
 from regrasp_common.node_main import run_node
-from regrasp_common.params import declare_key, declare_section, now_seconds
+from regrasp_common.params import declare_key, declare_section
 from regrasp_common.qos import CONTROL
+from regrasp_common.stamps import now_seconds
 from regrasp_hardware.dynamixel import bus as dxl_bus
 from regrasp_hardware.dynamixel.bus import DynamixelCommError, DynamixelServoError
 from regrasp_hardware.dynamixel.gripper import (

@@ -12,7 +12,6 @@ import time
 from array import array
 from types import SimpleNamespace
 
-from builtin_interfaces.msg import Time as TimeMsg
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image
 
@@ -21,6 +20,7 @@ from regrasp_common.config import ConfigError
 from regrasp_common.diagnostics import OK, WARN, NodeDiagnostics, Status
 from regrasp_common.node_main import run_node
 from regrasp_common.params import declare_section
+from regrasp_common.stamps import stamp_from_nanoseconds
 from regrasp_interfaces.msg import ObjectState
 from regrasp_perception.annotate import annotate
 from regrasp_perception.estimation import BarMarkerGeometry, BarTracker
@@ -151,7 +151,7 @@ class TrackerNode(Node):
         state.y_dot = float(e.y_dot)
         state.valid = bool(e.valid)
         state.reason = e.reason
-        state.received = TimeMsg(sec=received // 1_000_000_000, nanosec=received % 1_000_000_000)
+        state.received = stamp_from_nanoseconds(received)
         self.state_pub.publish(state)
         self.frames += 1
         self.valid_frames += int(state.valid)

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 import tempfile
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -238,8 +239,6 @@ def _camera_only_visuals(urdf: str) -> str:
     has no self-collision or floor, so the other collision shapes have no use. Kinematics and
     inertias are untouched.
     """
-    import xml.etree.ElementTree as ET
-
     robot = ET.fromstring(urdf)
     for link in robot.iter("link"):
         if link.get("name") not in JAW_LINKS:

@@ -35,6 +35,7 @@ from regrasp_common.inject import SIM_PREFIX, SimInjection
 from regrasp_common.jaws import CATCH_FORCE_KEY, jaw_torque, least_safe_force
 from regrasp_common.node_main import run_node
 from regrasp_common.params import declare_key, declare_parameters, declare_section
+from regrasp_common.stamps import stamp_from_seconds
 from regrasp_interfaces.msg import BarGroundTruth, SupervisorStatus
 from regrasp_interfaces.srv import ResetSim
 from regrasp_sim.camera_faults import CameraFaults
@@ -50,11 +51,6 @@ FREE_RUN_MAX_BATCH = 200  # periods stepped at most per tick (no spiral when the
 # ahead (the world stood still meanwhile; every node sees the gap in the stamps), so a host that
 # cannot keep up is never kept busy by a catch-up that cannot succeed.
 WALL_CLOCK_MAX_LAG_S = 0.2
-
-
-def _stamp(t: float) -> Time:
-    sec = math.floor(t)
-    return Time(sec=int(sec), nanosec=min(int(round((t - sec) * 1e9)), 999_999_999))
 
 
 class SimNode(Node):
@@ -261,7 +257,7 @@ class SimNode(Node):
 
     def _publish_state(self) -> None:
         t = self.sim_time
-        stamp = _stamp(t)
+        stamp = stamp_from_seconds(t)
         if not self.sim.wall_clock:  # on the wall clock every node has the time already
             self.pub_clock.publish(ClockMsg(clock=stamp))
         js = self.scene.joint_state()
@@ -280,7 +276,7 @@ class SimNode(Node):
                 if frame is None:
                     continue
             self._pending_images.append(
-                (self.scene.schedule.delivery_time(exposed), _stamp(exposed), frame)
+                (self.scene.schedule.delivery_time(exposed), stamp_from_seconds(exposed), frame)
             )
         while self._pending_images and self._pending_images[0][0] <= t + 1e-9:
             _, img_stamp, frame = self._pending_images.popleft()

@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import expm, solve_continuous_are, solve_discrete_are
 
 from regrasp_control.core.friction import G, normal_force_for_friction
 
@@ -39,8 +40,6 @@ def _check_weights(q, r) -> tuple[np.ndarray, float]:
 def lqr_gains(mass: float, q, r: float) -> np.ndarray:
     """K of eq. (23) for the continuous-time joint (20)-(21): K = R^-1 B^T P, with P the
     stabilising solution of the continuous algebraic Riccati equation."""
-    from scipy.linalg import solve_continuous_are
-
     A, B = joint_model(mass)
     Q, R = _check_weights(q, r)
     P = solve_continuous_are(A, B, Q, np.array([[R]]))
@@ -50,8 +49,6 @@ def lqr_gains(mass: float, q, r: float) -> np.ndarray:
 def zero_order_hold(A: np.ndarray, B: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
     """(A_d, B_d) of x' = A x + B u sampled with the input held for `period`: the exponential of
     [[A, B], [0, 0]] T."""
-    from scipy.linalg import expm
-
     n, m = B.shape
     M = np.zeros((n + m, n + m))
     M[:n, :n], M[:n, n:] = A, B
@@ -66,8 +63,6 @@ def discrete_lqr_gains(mass: float, q, r: float, period: float) -> np.ndarray:
     The state is sampled and the force held for one period, so this is the design for a loop that
     gets a new (y, y_dot) once per camera frame.
     """
-    from scipy.linalg import solve_discrete_are
-
     if not period > 0.0:
         raise ValueError(f"period must be > 0 s, got {period!r}")
     Ad, Bd = zero_order_hold(*joint_model(mass), period)

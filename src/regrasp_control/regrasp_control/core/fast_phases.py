@@ -21,6 +21,7 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 
+from regrasp_control.core.estimator import AT_REST
 from regrasp_control.core.fast_plan import (
     FastSettings,
     SlidePlan,
@@ -138,8 +139,6 @@ def remember_input(ctl, run, m, cmd, y_dot: float) -> None:
     clamp's friction turns y_dot past zero by more than the Karnopp band), so the stop the clamp
     brings within |y_dot| / (nu F / m - g - a) (the friction's lower bound) is told to it.
     """
-    from regrasp_control.core.estimator import AT_REST
-
     Phase = type(ctl.phase)  # state_machine.Phase (no import: state_machine imports this module)
 
     fr, p = run.fast, ctl.p
