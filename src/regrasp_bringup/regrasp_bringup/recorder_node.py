@@ -384,9 +384,9 @@ class RecorderNode(Node):
         return super().destroy_node()
 
 
-def main(args=None):
-    return run_node(lambda: RecorderNode(), args)
+def main(args=None) -> int:
+    return run_node(RecorderNode, args)
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

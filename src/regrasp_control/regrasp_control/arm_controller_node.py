@@ -257,8 +257,8 @@ class ArmControllerNode(Node):
         self.diagnostics.publish()  # at once on a change, besides the 1 Hz report
 
 
-def main(args=None):
-    return run_node(lambda: ArmControllerNode(), args)
+def main(args=None) -> int:
+    return run_node(ArmControllerNode, args)
 
 
 if __name__ == "__main__":

@@ -189,8 +189,8 @@ class GripperDriverNode(Node):
         self.status_pub.publish(status)
 
 
-def main(args=None):
-    return run_node(lambda: GripperDriverNode(), args)
+def main(args=None) -> int:
+    return run_node(GripperDriverNode, args)
 
 
 if __name__ == "__main__":

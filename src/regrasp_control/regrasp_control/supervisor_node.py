@@ -526,9 +526,9 @@ class SupervisorNode(Node):
         return result
 
 
-def main(args=None):
-    return run_node(lambda: SupervisorNode(), args)
+def main(args=None) -> int:
+    return run_node(SupervisorNode, args)
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

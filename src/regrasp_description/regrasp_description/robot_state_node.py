@@ -143,7 +143,7 @@ class RobotStateNode(Node):
 
 
 def main(args=None) -> int:
-    return run_node(lambda: RobotStateNode(), args)
+    return run_node(RobotStateNode, args)
 
 
 if __name__ == "__main__":

@@ -131,9 +131,9 @@ class CameraSourceNode(Node):
         self.source.close()
 
 
-def main(args=None):
-    return run_node(lambda: CameraSourceNode(), args)
+def main(args=None) -> int:
+    return run_node(CameraSourceNode, args)
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

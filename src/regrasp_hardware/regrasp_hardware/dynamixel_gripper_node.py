@@ -211,9 +211,9 @@ class DynamixelGripperNode(Node):
                 print(f"[{self.get_name()}] {text}", file=sys.stderr, flush=True)
 
 
-def main(args=None):
-    return run_node(lambda: DynamixelGripperNode(), args)
+def main(args=None) -> int:
+    return run_node(DynamixelGripperNode, args)
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -190,7 +190,7 @@ class TrackerNode(Node):
 
 
 def main(args=None) -> int:
-    return run_node(lambda: TrackerNode(), args)
+    return run_node(TrackerNode, args)
 
 
 if __name__ == "__main__":

@@ -364,7 +364,7 @@ class SimNode(Node):
 
 
 def main(args=None) -> int:
-    return run_node(lambda: SimNode(), args)
+    return run_node(SimNode, args)
 
 
 if __name__ == "__main__":
