@@ -13,6 +13,7 @@ from pathlib import Path
 from regrasp_bringup.results_registry import (
     Producer,
     compact_sweep,
+    failures_text,
     pct,
     register,
     sweep_table,
@@ -223,6 +224,108 @@ register(
         ),
         collect=_sweep_collect,
         table=sweep_table,
+    )
+)
+
+# ---- the fast mode (issue: fast regrasp) on the 1-D plant ---------------------------------------
+# The same draws for `regrasp` and `open_loop` in fast mode (the same plan on its nominal times with
+# the same catch and slide): the model error and the camera, then the same with the arm's
+# acceleration gain off by up to +-10 % and a 5 ms tracking lag (arm profile fast_lab; the
+# controller is told the nominal lag).
+FAST_N = "1000"
+FAST_BASE = (
+    "sweep",
+    "--config",
+    "config/sim_paper.yaml",
+    "--n",
+    FAST_N,
+    "--seed",
+    "1",
+    "--mismatch",
+    MISMATCH,
+    "--noise-y",
+    "0.0005",
+    "--camera-rate",
+    "200",
+    "--latency",
+    "0.01",
+    "--velocity-window",
+    "3",
+    "--controllers",
+    "regrasp,open_loop",
+    "--set",
+    "controller.mode=fast",
+    "--workers",
+    "2",
+    "--quiet",
+    "--no-plots",
+)
+FAST_ARM = (
+    "--set",
+    "realism.arm=true",
+    "--set",
+    "realism.arm_profile=fast_lab",
+    "--set",
+    "gripper.max_accel=100",
+    "--set",
+    "fast.arm_lag=0.005",
+)
+FAST_CAMPAIGNS = {
+    "model error and camera": (),
+    "the same, arm gain +-10 % and 5 ms lag": FAST_ARM,
+}
+
+
+def _fast_collect(out: Path) -> dict:
+    rows = {}
+    for k, label in enumerate(FAST_CAMPAIGNS):
+        s = json.loads((out / f"c{k}" / "summary.json").read_text())
+        rows[label] = {
+            name: {
+                "n": c["n"],
+                "within_1mm": c.get("within_1mm_rate"),
+                "within_2mm": c["success_rate"],
+                "dropped": c["dropped"],
+                "time_ratio": c["time_ratio"],
+                "failures": c["failures"],
+            }
+            for name, c in s["controllers"].items()
+        }
+    return {"n": int(FAST_N), "rows": rows}
+
+
+def _fast_table(s: dict) -> str:
+    head = (
+        "| campaign | controller | within 2 mm | within 1 mm | dropped | time ratio p50 / p95 | "
+        "failures |\n|---|---|---|---|---|---|---|\n"
+    )
+    lines = []
+    for label, cs in s["rows"].items():
+        for name, c in cs.items():
+            t = c["time_ratio"]
+            lines.append(
+                f"| {label} | `{name}` | **{pct(c['within_2mm'])}** | {pct(c['within_1mm'])} | "
+                f"{c['dropped']} | {t['p50']:.2f} / {t['p95']:.2f} | "
+                f"{failures_text(c['failures'])} |"
+            )
+        if {"regrasp", "open_loop"} <= set(cs):
+            gain = 100.0 * (cs["regrasp"]["within_2mm"] - cs["open_loop"]["within_2mm"])
+            lines.append(f"| {label} | feedback's worth | {gain:+.1f} points | | | | |")
+    return head + "\n".join(lines)
+
+
+register(
+    Producer(
+        name="model_fast",
+        description="1-D plant, config/sim_paper.yaml in fast mode, +-30 % mass, +-20 % mu and "
+        f"nu, 200 Hz camera with 0.5 mm noise and 10 ms latency, {FAST_N} draws: regrasp and "
+        "open_loop on the same draws, without and with the arm's gain error and lag",
+        commands=tuple(
+            (*FAST_BASE, *extra, "--out", f"{{out}}/c{k}")
+            for k, extra in enumerate(FAST_CAMPAIGNS.values())
+        ),
+        collect=_fast_collect,
+        table=_fast_table,
     )
 )
 
