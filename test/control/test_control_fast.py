@@ -149,3 +149,29 @@ def test_time_limit_uses_the_fast_accel_limit():
     lim = p.time_limit(0.05, 0.2)
     assert lim.accel_limit == 50.0
     assert lim.seconds == pytest.approx(math.sqrt(4 * 0.15 * (50 + G) / (50 * (50 - G))))
+
+
+def test_a_clamped_bar_is_watched_until_its_estimate_is_clear_of_the_bounds():
+    """fast_phases.confirmed: after settle_frames, the result waits while y's estimate lies within
+    confirm_sigmas standard deviations of a bound that decides it, and decides at once when it is
+    clear of every bound, or after max_settle_frames whatever the estimate."""
+    import dataclasses
+    from types import SimpleNamespace
+
+    from regrasp_control.core.fast_phases import confirmed
+
+    s = dataclasses.replace(
+        fast_settings(fast_cfg()), settle_frames=2, confirm_sigmas=2.0, max_settle_frames=20
+    )
+    run = SimpleNamespace(fast=SimpleNamespace(settings=s), filter=SimpleNamespace(y_sigma=2e-4))
+    bounds = (-0.002, 0.001)  # below the goal / the final approach
+    assert not confirmed(run, 0.0, bounds, frames=1)  # fewer than settle_frames
+    assert confirmed(run, 0.0, bounds, frames=2)  # 1 mm from both bounds, sigma 0.2 mm
+    assert not confirmed(run, 0.0007, bounds, frames=2)  # 0.3 mm from the approach's bound
+    assert not confirmed(run, -0.0018, bounds, frames=5)  # 0.2 mm above "below the goal"
+    assert confirmed(run, -0.0018, bounds, frames=20)  # watched long enough: decide anyway
+    run.filter.y_sigma = 5e-5  # more frames, a sharper estimate: now clear
+    assert confirmed(run, 0.0007, bounds, frames=3)
+    off = dataclasses.replace(s, confirm_sigmas=0.0)  # the rule off: settle_frames alone
+    run.fast.settings = off
+    assert confirmed(run, 0.0007, bounds, frames=2)

@@ -558,6 +558,17 @@ class Fast:
         hi=5.0,
         default=0.01,
     )
+    confirm_sigmas: float = spec(
+        "A clamped bar's result (done, below the goal, the final approach) is decided once the "
+        "estimate of y is this many standard deviations clear of each bound (or after "
+        "max_settle_frames); 0: on settle_frames alone",
+        lo=0.0,
+        hi=10.0,
+        default=2.0,
+    )
+    max_settle_frames: int = spec(
+        "Most camera frames a clamped bar is watched for that confidence", lo=0, hi=1000, default=20
+    )
 
     def check(self, cfg) -> None:
         g = cfg.gripper

@@ -173,6 +173,8 @@ def fast_settings(cfg) -> FastSettings:
         hold_time=f.hold_time,
         brake_speed=f.brake_speed,
         settle_frames=f.settle_frames,
+        confirm_sigmas=f.confirm_sigmas,
+        max_settle_frames=f.max_settle_frames,
     )
 
 

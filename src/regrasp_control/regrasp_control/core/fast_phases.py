@@ -70,6 +70,8 @@ class FastRun:
     approach: bool = False  # the cLQR final approach runs
     t_clamp: float = math.nan  # when the jaws clamped a moving bar (catch, brake), s
     pinned: float = math.nan  # the t_clamp whose stop the filter was told
+    hold_since: float = math.nan  # the start of the HOLD phase whose frames are counted
+    samples_at_hold: int = 0  # camera samples seen then
     samples: int = 0  # camera samples seen in this regrasp
     samples_at_pin: int = 0  # ... when the filter was told the bar stopped
     last_stamp: float = -math.inf
@@ -163,6 +165,31 @@ def settled_frames(run) -> int:
     """Camera samples since the filter was told the bar stopped under the last clamp."""
     fr = run.fast
     return fr.samples - fr.samples_at_pin if fr.pinned == fr.t_clamp else -1
+
+
+def confirmed(run, error: float, bounds: tuple[float, ...], frames: int) -> bool:
+    """Whether the clamped bar has been watched long enough to decide on `error` (y - y_d): at
+    least settle_frames, then until the estimate is confirm_sigmas standard deviations clear of
+    each decision bound (a point estimate from two frames is off by a millimetre now and then,
+    and near a bound that decides the result), or max_settle_frames."""
+    s = run.fast.settings
+    if frames < s.settle_frames:
+        return False
+    if frames >= max(s.max_settle_frames, s.settle_frames) or s.confirm_sigmas <= 0.0:
+        return True
+    margin = s.confirm_sigmas * run.filter.y_sigma
+    return all(abs(error - b) >= margin for b in bounds)
+
+
+def accept_bound(ctl, run) -> float:
+    """The highest stop above y_d that ends the regrasp without the final approach: within the
+    goal tolerance with confirm_sigmas to spare (the cLQR approach from a millimetre above the goal
+    overshoots by about as much), at least fast.accept_tolerance."""
+    s = run.fast.settings
+    if s.confirm_sigmas <= 0.0:
+        return s.accept_tolerance
+    spare = ctl.p.goal_tolerance - s.confirm_sigmas * run.filter.y_sigma
+    return max(s.accept_tolerance, spare)
 
 
 # ---- start ---------------------------------------------------------------------------------------
@@ -335,7 +362,12 @@ def catch(ctl, run, m):
     # held only as long as stopping the bar needs (the gripper's own brake goes on in the slide)
     stop = fr.clamp_speed / max(_brake_decel_low(ctl, fr, abs(a)), 1e-6)
     held = m.t - fr.t_stage >= s.jaw_close_time + stop + p.control_period - 1e-9
-    if held and abs(m.y_dot) <= p.epsilon and settled_frames(run) >= s.settle_frames:
+    bounds = (-p.goal_tolerance, p.goal_tolerance)  # start_slide's: below, hold, slide
+    if (
+        held
+        and abs(m.y_dot) <= p.epsilon
+        and confirmed(run, m.y - run.y_goal, bounds, settled_frames(run))
+    ):
         return start_slide(ctl, run, m, f"fast: caught, at rest at y = {m.y:.4f} m")
     return _clamped(ctl, run, m, a, at_least=s.brake_force)
 
@@ -359,7 +391,7 @@ def start_slide(ctl, run, m, why: str):
 
     fr = run.fast
     error = m.y - run.y_goal
-    tol = fr.settings.accept_tolerance
+    tol = accept_bound(ctl, run)
     if -ctl.p.goal_tolerance <= error <= tol:
         ctl._go(m.t, Phase.HOLD, f"{why}; error {error * 1e3:+.2f} mm: firm hold")
         fr.t_stage = m.t
@@ -452,10 +484,18 @@ def hold(ctl, run, m):
     # the arm keeps still while the jaws stop the bar (its braking would ease their deceleration)
     a = 0.0 if m.t - fr.t_clamp < stop else _brake(ctl, m.gripper_velocity)
     error = m.y - run.y_goal
+    if fr.hold_since != ctl._phase_since:
+        fr.hold_since, fr.samples_at_hold = ctl._phase_since, fr.samples
+    # below the goal, done, or (after a fast stop) the final approach
+    bounds = (-p.goal_tolerance, p.goal_tolerance)
+    if fr.approach:
+        frames = fr.samples - fr.samples_at_hold
+    else:
+        frames = settled_frames(run)
     settled = (
         ctl._phase_since <= m.t - s.hold_time + 1e-9
         and abs(m.gripper_velocity) <= GRIPPER_REST_SPEED
-        and (fr.approach or settled_frames(run) >= s.settle_frames)
+        and confirmed(run, error, bounds, frames)
     )
     if settled:
         if error < -p.goal_tolerance:
@@ -465,7 +505,7 @@ def hold(ctl, run, m):
                 f"fast: stopped below the goal at y = {m.y:.4f} m (error {error * 1e3:+.2f} mm)",
             )
             return ctl.safe_hold_command(m)
-        if error > s.accept_tolerance and not fr.approach:
+        if error > accept_bound(ctl, run) and not fr.approach:
             fr.approach = True
             ctl._go(
                 m.t,

@@ -52,6 +52,8 @@ class FastSettings:
     hold_time: float  # the firm hold that confirms the result, s
     brake_speed: float = 0.4  # relative speed the slide slows to with the arm before the brake, m/s
     settle_frames: int = 2  # camera frames a clamped bar is watched before the next decision
+    confirm_sigmas: float = 2.0  # ... and until y is this many sigma clear of the bounds
+    max_settle_frames: int = 20  # ... for at most this many frames
 
     def __post_init__(self):
         if not self.accel_limit > G:
