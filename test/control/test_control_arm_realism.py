@@ -1,10 +1,19 @@
-"""The arm observer against a late, inexact arm (core/arm_observer.py). The controller's use of it
-(predictor, release on braking) is not on main yet: docs/evaluation.md."""
+"""The controller against a late, inexact arm (told nominal limits only): the arm observer's fit
+(core/arm_observer.py), and the release that waits for the arm to brake."""
+
+import dataclasses
+from pathlib import Path
 
 import pytest
 
 from regrasp_common.arm_profiles import ArmResponse, profile
+from regrasp_common.config import load_config
+from regrasp_common.variants import PRESETS, replace_options
 from regrasp_control.core.arm_observer import ArmObserver
+from regrasp_control.core.runner import run_regrasp
+
+REAL = load_config(Path(__file__).resolve().parents[2] / "config" / "manipulator_h_real.yaml")
+ARM_ONLY = dataclasses.replace(REAL, realism=REAL.realism.only("arm"))
 
 
 def _drive(arm, obs, n=300, dt=0.001):
@@ -36,3 +45,16 @@ def test_observer_of_an_ideal_arm_is_the_identity():
     assert obs.delay == 0.0 and obs.gain == pytest.approx(1.0, abs=1e-9)
     assert obs.velocity_ahead(1.25) == 1.25
     assert obs.accel_now(3.0) == pytest.approx(3.0)
+
+
+def test_release_waits_for_the_arm_to_brake():
+    regrasp = run_regrasp(ARM_ONLY, 0.04, 0.113, controller="regrasp", seed=0, record=False)
+    assert regrasp.success and abs(regrasp.error) < 0.001, regrasp.reason
+    # without the predictor and the braking release the late arm goes on accelerating with the
+    # jaws open: the bar slides down in them and the toss falls far short
+    naive = replace_options(PRESETS["regrasp"], predict_arm=False, release_on_braking=False)
+    r = run_regrasp(ARM_ONLY, 0.04, 0.113, controller=naive, seed=0, record=False)
+    assert not r.success and abs(r.error) > 0.01
+    # the paper's algorithm, sign of (9) fixed, has the same fate
+    p = run_regrasp(ARM_ONLY, 0.04, 0.113, controller="paper_fixed", seed=0, record=False)
+    assert not p.success

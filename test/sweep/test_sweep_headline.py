@@ -33,6 +33,6 @@ def test_regrasp_beats_the_paper_on_realistic_parts():
     assert s["regrasp"]["successes"] >= s["paper_fixed"]["successes"] + 2
 
 
-# 2 of 12 on main when this was written; 7 of 12 with the late-arm changes of branch i12 (not yet
-# re-applied onto the split state machine: docs/evaluation.md). Raise it when they land.
-HEADLINE_MIN = 2
+# 7 of 12 with the late-arm changes (predict_arm, release_on_braking, latency_margin, resume_slide;
+# 2 of 12 without them): one of slack below that.
+HEADLINE_MIN = 6

@@ -47,6 +47,20 @@ class ControllerOptions:
     # The slide's friction model, the hold force and the next toss use the online nu/m and mu/m
     # estimates (core/online_estimation.py; they are estimated and reported either way).
     use_estimates: bool = True
+    # A real arm answers late and not exactly (core/arm_observer.py): fit its delay and gain while
+    # the gripper accelerates, and let the energy law, the release and the brake act on the speed
+    # the gripper will have once the commands already sent have acted (a Smith predictor).
+    predict_arm: bool = True
+    # Open the jaws at the release only once the arm really brakes (by the fitted delay, and its
+    # measured acceleration turned negative), holding the bar until then: a late arm would
+    # otherwise go on accelerating with the jaws open and the bar would slide down in them.
+    release_on_braking: bool = True
+    # The goal clamp allows for the camera's latency: what the filter predicts over the newest
+    # sample's age with the nominal model may be off by a share of y_dot * age (a mass or friction
+    # error); clamp that much early.
+    latency_margin: bool = True
+    # A bar held short above the goal after the hold (an early clamp) slides on from there.
+    resume_slide: bool = True
 
 
 # The paper's algorithm as printed: every switch of the project's controller off.
@@ -67,6 +81,10 @@ _PAPER = ControllerOptions(
     release_on_stall=False,
     retoss=False,
     use_estimates=False,
+    predict_arm=False,
+    release_on_braking=False,
+    latency_margin=False,
+    resume_slide=False,
 )
 
 PRESETS: dict[str, ControllerOptions] = {

@@ -25,6 +25,7 @@ from typing import Protocol
 
 from regrasp_common.variants import ControllerOptions
 from regrasp_control.core import clqr as clqr_mod
+from regrasp_control.core.arm_observer import ArmObserver
 from regrasp_control.core.controller_params import ControllerParams
 from regrasp_control.core.energy import STALL_ACCEL, EnergyToss, RiseMonitor
 from regrasp_control.core.estimator import BarStateFilter
@@ -48,6 +49,13 @@ INTEGRAL_SPEED = 0.05
 # With the integral action the settle rule holds a bar at rest only within this fraction of the goal
 # tolerance (further up the integral keeps lowering f until it slides on).
 SETTLE_ACCEPT_FRACTION = 0.5
+# Goal clamp with latency_margin: clamp early by this share of |y_dot| times the newest sample's
+# age.
+CLAMP_LATENCY_SHARE = 0.5
+# resume_slide: after the hold, a bar more than this share of the goal tolerance above the goal
+# slides on, at most MAX_RESUMES times.
+RESUME_FRACTION = 0.25
+MAX_RESUMES = 6
 
 
 def accept_tolerance(p: ControllerParams, options: ControllerOptions) -> float:
@@ -98,6 +106,13 @@ class Run:
     last_sample: float = -math.inf  # stamp of the last camera sample fed to the estimators
     first_slide_estimate: Estimate = UNKNOWN  # nu/m when the first sliding segment ended
     fast: object = None  # fast_phases.FastRun in controller.mode fast
+    # a late, inexact arm (predict_arm, release_on_braking, resume_slide)
+    arm: ArmObserver | None = None  # the arm's fitted delay and gain
+    separated: bool = True  # the jaws have opened after the release
+    v_raw: float = math.nan  # measured gripper speed of the last period (m.gripper_velocity is
+    # the predicted one with predict_arm)
+    a_raw: float = 0.0  # measured gripper acceleration over the last period
+    resumes: int = 0  # slides resumed after a hold short of the goal
 
     def energy_toss(self) -> EnergyToss:
         if self.toss is None:
@@ -215,7 +230,10 @@ class EnergyPumping(PhaseController):
                 f"E reached E'_d within {p.release_tolerance:g} of the gap "
                 f"at y_w_dot = {v:.4f} m/s: release",
             )
-        if ctl.options.release_on_stall and run.rise.update(m.t, v):
+        # the stall watch reads the measured speed: the predicted one (predict_arm) dips when a
+        # command leaves the arm's fitted delay before its lag has let it act in full
+        v_rise = run.v_raw if run.arm is not None and math.isfinite(run.v_raw) else v
+        if ctl.options.release_on_stall and run.rise.update(m.t, v_rise):
             gap = toss.gap_fraction(v)
             if gap <= p.stall_band:
                 # Near E'_d (14) asks for ever less: a flat or falling rise there is the asymptote
@@ -270,6 +288,7 @@ class Flight(PhaseController):
             run.t_release = m.t
             if run.tosses:
                 run.tosses[-1].t_release = m.t
+            run.separated = not ctl.options.release_on_braking
         caught = self.catch_check(ctl, run, m)
         if caught:
             return caught
@@ -277,6 +296,15 @@ class Flight(PhaseController):
             ctl.go(m.t, Phase.FREE_FLIGHT, "gripper at rest after braking")
         p = ctl.p
         a = ctl.brake_accel(m.gripper_velocity)
+        if not run.separated:
+            # the jaws hold the bar until the arm really brakes: the brake acts (by the fitted
+            # delay) and the measured acceleration has turned negative
+            acting = run.arm.accel_now(a) if run.arm is not None else a
+            if acting <= 0.0 and (run.arm is None or run.arm.delay == 0.0 or run.a_raw <= 0.0):
+                run.separated = True
+            else:
+                held = max(run.a_raw, run.last_accel, 0.0)
+                return ctl.command(m, a, ctl.hold_force(held), p.mass * (G + max(run.a_raw, 0.0)))
         f_n = p.f_min / p.nu
         f = friction_force(f_n, m.y_dot, net_tangential_force(p.mass, a), p.mu, p.nu, p.epsilon)
         return ctl.command(m, a, f_n, f)
@@ -363,7 +391,10 @@ class Slide(PhaseController):
         y, y_dot = m.y, m.y_dot
         if opts.predict_latency and run.filter is None:  # the filter predicts to m.t itself
             y += y_dot * max(0.0, m.t - m.object_stamp)
-        if opts.goal_clamp and y - ctl.clamp_stop_distance(y_dot) <= run.y_goal:
+        margin = 0.0
+        if opts.latency_margin:
+            margin = CLAMP_LATENCY_SHARE * max(-y_dot, 0.0) * max(m.t - m.object_stamp, 0.0)
+        if opts.goal_clamp and y - ctl.clamp_stop_distance(y_dot) - margin <= run.y_goal:
             # The semi-active joint cannot lift the bar back: clamp before it passes below y_d
             # (the cLQR's rest point is off y_d by (g/k1) dm under a mass error).
             return ctl.enter(
@@ -452,7 +483,9 @@ class Hold(PhaseController):
     def command(self, ctl: Switcher, run: Run, m: Measurement) -> Command:
         p = ctl.p
         error = m.y - run.y_goal
-        if abs(error) > p.goal_tolerance:
+        # stopped short above the goal is not a fault when the slide may resume from there
+        short = ctl.options.resume_slide and run.resumes < MAX_RESUMES and error > 0.0
+        if abs(error) > p.goal_tolerance and not short:
             if error < 0.0:
                 redo = ctl.retoss(
                     run, m, f"bar moved during the hold to y = {m.y:.4f} m, below the goal"
@@ -463,6 +496,19 @@ class Hold(PhaseController):
                 m, f"bar moved during the hold to y = {m.y:.4f} m (error {error * 1e3:+.2f} mm)"
             )
         if ctl.time_in_phase(m) >= p.hold_time - TIME_SLACK:
+            if (
+                ctl.options.resume_slide
+                and error > RESUME_FRACTION * p.goal_tolerance
+                and run.resumes < MAX_RESUMES
+                and run.clamped_at_rest
+            ):
+                # stopped short of the goal (an early clamp): the slide goes on from here
+                run.resumes += 1
+                run.rest_since = math.nan
+                run.integral = 0.0
+                return ctl.enter(
+                    m, Phase.SLIDE, f"held {error * 1e3:+.2f} mm above the goal: slide on"
+                )
             ctl.finish(
                 m.t, Phase.DONE, f"regrasp done at y = {m.y:.4f} m, error {error * 1e3:+.2f} mm"
             )

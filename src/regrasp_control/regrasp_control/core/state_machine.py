@@ -32,6 +32,7 @@ from regrasp_common.variants import (
 )
 from regrasp_control.core import clqr as clqr_mod
 from regrasp_control.core import fast_phases
+from regrasp_control.core.arm_observer import ArmObserver
 from regrasp_control.core.controller_params import ControllerParams, fast_settings, jaw_force_limit
 from regrasp_control.core.energy import (
     EnergyToss,
@@ -228,6 +229,9 @@ class RegraspController:
         """Deceleration to rest within the braking limit, then a first-order settle to zero
         speed."""
         settle = BRAKE_SETTLE_PERIODS * self.p.control_period
+        run = self._run
+        if run is not None and run.arm is not None:
+            settle = max(settle, run.arm.delay)  # a late arm: settle no faster than it answers
         return -math.copysign(min(self.p.brake_accel, abs(v_w) / settle), v_w)
 
     def command(
@@ -312,6 +316,32 @@ class RegraspController:
         if fault:
             return self.safe_hold_command(m)
         self._last_m = m
+        run = self._run
+        if run is not None and run.arm is not None:
+            m = self._predict_arm(run, m)
+        cmd = self._dispatch(m)
+        run = self._run
+        if run is not None and run.arm is not None:
+            if self._phase not in TOSSING:
+                run.arm.stop_fit()  # the fit needs the gripper accelerating
+            run.arm.command(cmd.accel)
+        return cmd
+
+    @staticmethod
+    def _predict_arm(run: Run, m: Measurement) -> Measurement:
+        """predict_arm: fit the arm on the measured speed; the phases see the speed the gripper
+        will have once the commands already sent have acted (core/arm_observer.py)."""
+        arm = run.arm
+        assert arm is not None
+        v = m.gripper_velocity
+        if math.isfinite(run.v_raw):
+            run.a_raw = (v - run.v_raw) / arm.period
+        run.v_raw = v
+        arm.observe(v)
+        return dataclasses.replace(m, gripper_velocity=arm.velocity_ahead(v))
+
+    def _dispatch(self, m: Measurement) -> Command:
+        """The command of this period from the phase (or the start, the abort, the safe hold)."""
         if self._abort_request is not None and self._phase not in TERMINAL:
             self.finish(m.t, Phase.ABORT, self._abort_request)
         if self._phase in TERMINAL:
@@ -435,11 +465,12 @@ class RegraspController:
         """Tell the state filter the joint's model acceleration u = (f + f_t)/m under this
         command."""
         p = self.p
-        if self._phase in TOSSING:
+        if self._phase in TOSSING or not run.separated:
             # held with the no-slip force (9) since the start: it sticks
             filt.set_input(m.t, 0.0, AT_REST)
             return
-        f_t = net_tangential_force(p.mass, cmd.accel)
+        a = cmd.accel if run.arm is None else run.arm.accel_now(cmd.accel)
+        f_t = net_tangential_force(p.mass, a)
         if self._phase not in CLAMPED:
             run.clamped_at_rest = False
         elif run.clamped_at_rest and abs(f_t) <= p.mu * cmd.normal_force:
@@ -477,6 +508,10 @@ class RegraspController:
         p = self.p
         run.slide_est = SlideEstimator(p.object_state_noise, p.nu / p.mass)
         run.slip_est = SlipOnsetEstimator()
+        if self.options.predict_arm and self.fast_settings is None:
+            run.arm = ArmObserver(p.control_period)
+            run.arm.reset(m.gripper_velocity)
+            run.v_raw = m.gripper_velocity
         if self.options.filter_state:
             # the jaws hold the bar: it is at rest relative to them
             run.filter = filt = BarStateFilter(
