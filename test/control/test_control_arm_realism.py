@@ -58,3 +58,45 @@ def test_release_waits_for_the_arm_to_brake():
     # the paper's algorithm, sign of (9) fixed, has the same fate
     p = run_regrasp(ARM_ONLY, 0.04, 0.113, controller="paper_fixed", seed=0, record=False)
     assert not p.success
+
+
+def test_a_bar_sliding_out_at_its_top_end_is_caught_not_dropped():
+    """A draw of the realistic campaign (grasped 28 mm from the bar's top end, the goal 0.27 m
+    down the bar) whose toss goes wrong: the bar slides down in the open jaws after the release.
+    With catch_at_top_end the jaws clamp before it leaves them (the run then ends in the safe
+    hold, the bar held); without it the bar drops."""
+    from regrasp_bringup.sweep.draws import Mismatch, draw_runs
+    from regrasp_control.core.runner import SensorModel
+
+    draw = draw_runs(REAL, 24, 12, Mismatch(mass=0.3, mu=0.2, nu=0.2), 0.0005, 60.0, 0.03)[10]
+    assert draw.y0 < 0.03 and draw.y_goal > 0.25
+
+    def run(options):
+        sensor = SensorModel.from_config(
+            REAL,
+            rate=draw.camera_rate,
+            latency=draw.latency,
+            noise=draw.noise_y,
+            window=REAL.plant.velocity_window,
+        )
+        return run_regrasp(
+            REAL,
+            draw.y0,
+            draw.y_goal,
+            controller=options,
+            plant_overrides={
+                "mass": draw.mass,
+                "mu": draw.mu,
+                "nu": draw.nu,
+                "toss_scale": draw.toss_scale,
+            },
+            sensor=sensor,
+            seed=draw.seed,
+            record=False,
+        )
+
+    caught = run(PRESETS["regrasp"])
+    assert not caught.dropped, caught.reason
+    assert caught.reason.startswith("caught at y = "), caught.reason  # the safe hold after it
+    naive = run(replace_options(PRESETS["regrasp"], catch_at_top_end=False))
+    assert naive.dropped, naive.reason

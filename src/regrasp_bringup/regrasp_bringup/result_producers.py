@@ -31,9 +31,8 @@ def _sweep_collect(out: Path) -> dict:
 
 
 # ---- the 1-D plant, the hardware experiment as that hardware would behave -----------------------
-# The issue asks for 1000 draws (about 0.25 s of CPU a run and controller, so some 17 min on one
-# free core); on the shared, saturated 2-core machine the committed figure has what fitted.
-MODEL_N = "120"
+# The issue's 1000 draws: about 15 min on two free cores (120 draws took 109 s).
+MODEL_N = "1000"
 register(
     Producer(
         name="model_real",
@@ -64,7 +63,7 @@ register(
 )
 
 # ---- the same, one imperfection at a time --------------------------------------------------------
-ONE_AT_A_TIME_N = "12"
+ONE_AT_A_TIME_N = "100"  # per row: 6 rows, about 10 min on two free cores
 # One part at a time (each group of switches alone); a row per switch is `SWITCHES` instead of
 # these groups, at 16 sweeps instead of 6.
 GROUPS: dict[str, tuple[str, ...]] = {

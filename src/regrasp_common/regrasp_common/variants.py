@@ -61,6 +61,9 @@ class ControllerOptions:
     latency_margin: bool = True
     # A bar held short above the goal after the hold (an early clamp) slides on from there.
     resume_slide: bool = True
+    # In flight, a bar sliding down in the open jaws towards its top end is caught before it leaves
+    # them (as one rising towards its bottom end is).
+    catch_at_top_end: bool = True
 
 
 # The paper's algorithm as printed: every switch of the project's controller off.
@@ -85,6 +88,7 @@ _PAPER = ControllerOptions(
     release_on_braking=False,
     latency_margin=False,
     resume_slide=False,
+    catch_at_top_end=False,
 )
 
 PRESETS: dict[str, ControllerOptions] = {

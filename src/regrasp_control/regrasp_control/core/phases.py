@@ -337,6 +337,15 @@ class Flight(PhaseController):
             if not reason and m.y + ahead >= p.length - p.end_margin:
                 # the clamp stops a rising bar within clamp_stop_distance: catch it before its end
                 reason = f"bar near its bottom end in the jaws (y = {m.y:.4f} m): catch now"
+            if not reason and ctl.options.catch_at_top_end:
+                # a bar sliding down in the open jaws (a release the arm ran on from, a toss that
+                # did not rise) leaves them at its top end: clamp before it does
+                # (the stop at the nominal friction, twice: the jaws close late and the bar may be
+                # lighter on friction than the file says; one camera frame more of fall)
+                v = max(-m.y_dot, 0.0)
+                down = 2.0 * ctl.clamp_stop_distance(m.y_dot) + v * p.object_period
+                if m.y - down <= p.end_margin:
+                    reason = f"bar near its top end in the jaws (y = {m.y:.4f} m): catch now"
         if not reason and m.t - run.t_release > p.max_flight_time:
             reason = f"no apex within catch.max_flight_time {p.max_flight_time} s: catch now"
         if not reason:
