@@ -41,7 +41,8 @@ from regrasp_common.config import (
     Jaws,
     Sim,
 )  # the sections, via the loader (no import cycle)
-from regrasp_common.jaws import pad_force
+from regrasp_common.jaws import normal_force_of, pad_force
+from regrasp_common.physics import G
 from regrasp_common.spec import check_choices
 from regrasp_description import (
     ARM_JOINTS,
@@ -68,9 +69,10 @@ CAMERA_NEAR_CLEARANCE = 0.1  # m in front of the bar's axis: near clipping plane
 CAMERA_FAR_CLEARANCE = 0.02  # m behind the pads' contact faces: the arm behind the jaws is clipped
 
 
-# `--inject toss_scale`: a jaw torque command below this fraction of the one before opens the jaws
-# (a release), and a gripper moving up faster than RELEASE_SPEED (m/s) makes it a toss's release.
-RELEASE_TORQUE_DROP = 0.3
+# `--inject toss_scale`: a jaw command that takes the normal force from one that holds the bar
+# against gravity (true mass and mu) to one that cannot opens the jaws (a release), and a gripper
+# moving up faster than RELEASE_SPEED (m/s) makes it a toss's release. (A release may step down
+# through a smaller clamp first, as the controller's release on braking does.)
 RELEASE_SPEED = 0.05
 
 
@@ -461,9 +463,9 @@ class Scene:
         """[tau_left, tau_right] servo torques, N m, positive closes; clamped to the torque
         limit."""
         arr = _check_values("gripper command", values, 2)
-        before = float(np.mean(self._jaw_tau))
+        held = self._holds_bar()
         self._jaw_tau = np.clip(arr, -self.jaws.torque_limit, self.jaws.torque_limit)
-        if float(np.mean(self._jaw_tau)) < RELEASE_TORQUE_DROP * before:
+        if held and not self._holds_bar():
             self._maybe_scale_release()
         self._last_jaw_cmd_time = self.time
         self._jaw_holding = False
@@ -495,6 +497,11 @@ class Scene:
             self._jaw_holding = True
         return self._jaw_holding
 
+    def _holds_bar(self) -> bool:
+        """Whether the jaws' torques hold the bar against gravity (the plant's true mass, mu)."""
+        f_n = normal_force_of(float(np.mean(self._jaw_tau)), self.jaws.lever_arm)
+        return self.friction.mu * f_n >= self.bar_cfg.mass * G
+
     def _maybe_scale_release(self) -> None:
         """The jaws just opened: if the gripper moves up with the bar stuck in them, this is a
         toss's release, and the bar leaves with `release_scale` times its speed along its axis
@@ -502,7 +509,9 @@ class Scene:
         if self.release_scale == 1.0:
             return
         y, y_dot, pc, vc, pos, orn = self._y_and_rate()
-        if vc[2] <= RELEASE_SPEED or abs(y_dot) > self.sim.slip_speed_threshold:
+        # (a bar already rising in the jaws is being released too: a release on braking lets it
+        # slip up before the jaws open; one sliding down is no toss)
+        if vc[2] <= RELEASE_SPEED or y_dot < -self.sim.slip_speed_threshold:
             return
         c = self._cid
         v, w = pb.getBaseVelocity(self.h.bar, physicsClientId=c)
