@@ -66,37 +66,13 @@ def test_a_bar_sliding_out_at_its_top_end_is_caught_not_dropped():
     With catch_at_top_end the jaws clamp before it leaves them (the run then ends in the safe
     hold, the bar held); without it the bar drops."""
     from regrasp_bringup.sweep.draws import Mismatch, draw_runs
-    from regrasp_control.core.runner import SensorModel
+    from regrasp_bringup.sweep.workers import run_model
 
     draw = draw_runs(REAL, 24, 12, Mismatch(mass=0.3, mu=0.2, nu=0.2), 0.0005, 60.0, 0.03)[10]
     assert draw.y0 < 0.03 and draw.y_goal > 0.25
 
-    def run(options):
-        sensor = SensorModel.from_config(
-            REAL,
-            rate=draw.camera_rate,
-            latency=draw.latency,
-            noise=draw.noise_y,
-            window=REAL.plant.velocity_window,
-        )
-        return run_regrasp(
-            REAL,
-            draw.y0,
-            draw.y_goal,
-            controller=options,
-            plant_overrides={
-                "mass": draw.mass,
-                "mu": draw.mu,
-                "nu": draw.nu,
-                "toss_scale": draw.toss_scale,
-            },
-            sensor=sensor,
-            seed=draw.seed,
-            record=False,
-        )
-
-    caught = run(PRESETS["regrasp"])
+    caught = run_model(REAL, draw, PRESETS["regrasp"])
     assert not caught.dropped, caught.reason
     assert caught.reason.startswith("caught at y = "), caught.reason  # the safe hold after it
-    naive = run(replace_options(PRESETS["regrasp"], catch_at_top_end=False))
+    naive = run_model(REAL, draw, replace_options(PRESETS["regrasp"], catch_at_top_end=False))
     assert naive.dropped, naive.reason

@@ -89,15 +89,10 @@ def _only(label: str) -> tuple[str, ...]:
 def _one_collect(out: Path) -> dict:
     rows = {}
     for label in LABELS:
-        s = json.loads((out / label / "summary.json").read_text())
+        cs = _sweep_collect(out / label)["controllers"]
         rows[label] = {
-            name: {
-                "within_1mm": c.get("within_1mm_rate"),
-                "within_2mm": c["success_rate"],
-                "dropped": c["dropped"],
-                "n": c["n"],
-            }
-            for name, c in s["controllers"].items()
+            name: {k: c[k] for k in ("within_1mm", "within_2mm", "dropped", "n")}
+            for name, c in cs.items()
         }
     return {"n": int(ONE_AT_A_TIME_N), "rows": rows}
 
@@ -279,16 +274,14 @@ def _fast_collect(out: Path) -> dict:
     rows = {}
     for k, label in enumerate(FAST_CAMPAIGNS):
         s = json.loads((out / f"c{k}" / "summary.json").read_text())
+        cs = compact_sweep(s)["controllers"]
         rows[label] = {
             name: {
-                "n": c["n"],
-                "within_1mm": c.get("within_1mm_rate"),
-                "within_2mm": c["success_rate"],
-                "dropped": c["dropped"],
-                "time_ratio": c["time_ratio"],
+                **{f: c[f] for f in ("n", "within_1mm", "within_2mm", "dropped")},
+                "time_ratio": s["controllers"][name]["time_ratio"],
                 "failures": c["failures"],
             }
-            for name, c in s["controllers"].items()
+            for name, c in cs.items()
         }
     return {"n": int(FAST_N), "rows": rows}
 

@@ -432,7 +432,6 @@ class Scene:
         self._arm_cmd = np.zeros(len(self.arm_joints))
         self._arm_holding = True
         self._jaw_tau = np.full(2, self.sim.reset_jaw_torque)
-        self._release_tau = float(np.mean(self._jaw_tau))  # jaw torque before this command
         self.releases = 0  # releases seen (toss_scale applied to each)
         self._last_arm_cmd_time = -math.inf
         self._last_jaw_cmd_time = -math.inf
@@ -463,7 +462,8 @@ class Scene:
         """[tau_left, tau_right] servo torques, N m, positive closes; clamped to the torque
         limit."""
         arr = _check_values("gripper command", values, 2)
-        held = self._holds_bar()
+        injecting = self.release_scale != 1.0  # --inject toss_scale: watch for the release
+        held = injecting and self._holds_bar()
         self._jaw_tau = np.clip(arr, -self.jaws.torque_limit, self.jaws.torque_limit)
         if held and not self._holds_bar():
             self._maybe_scale_release()
@@ -506,8 +506,6 @@ class Scene:
         """The jaws just opened: if the gripper moves up with the bar stuck in them, this is a
         toss's release, and the bar leaves with `release_scale` times its speed along its axis
         (`--inject toss_scale=X`: a plant-side error, the controller is not told)."""
-        if self.release_scale == 1.0:
-            return
         y, y_dot, pc, vc, pos, orn = self._y_and_rate()
         # (a bar already rising in the jaws is being released too: a release on braking lets it
         # slip up before the jaws open; one sliding down is no toss)

@@ -32,7 +32,7 @@ from std_msgs.msg import Float64MultiArray
 from regrasp_common import qos, topics
 from regrasp_common.diagnostics import OK, WARN, NodeDiagnostics, Status
 from regrasp_common.inject import SIM_PREFIX, SimInjection
-from regrasp_common.jaws import CATCH_FORCE_KEY, jaw_torque, least_safe_force
+from regrasp_common.jaws import CATCH_FORCE_KEY, jaw_torque
 from regrasp_common.node_main import run_node
 from regrasp_common.params import declare_key, declare_parameters, declare_section
 from regrasp_common.stamps import stamp_from_seconds
@@ -127,8 +127,8 @@ class SimNode(Node):
     def _declare_jaw_safe_torque(self) -> None:
         """The jaws' hold on command silence: at least the catch force (catch.normal_force of the
         params file, as the gripper driver's safe_force), as the torque of each jaw."""
-        safe = least_safe_force(0.0, "sim", declare_key(self, CATCH_FORCE_KEY))
-        self.scene.set_jaw_safe_torque(jaw_torque(safe, self.jaws.lever_arm))
+        catch = declare_key(self, CATCH_FORCE_KEY)
+        self.scene.set_jaw_safe_torque(jaw_torque(catch or 0.0, self.jaws.lever_arm))
 
     def _declare_injection(self) -> SimInjection:
         """The plant/sensor faults of `--inject` (regrasp_common.inject): node parameters that only

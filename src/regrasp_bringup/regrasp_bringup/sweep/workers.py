@@ -140,43 +140,52 @@ def with_time_ratio(rows: list[dict], cfg, draw: Draw) -> list[dict]:
     return rows
 
 
-def run_model_draw(job: Job, draw: Draw) -> list[dict]:
-    """Every controller of the job on the same draw (same plant, same camera noise seed)."""
+def run_model(cfg, draw: Draw, controller, velocity_window: int | None = None, injection=None):
+    """One controller (a variant's name or its ControllerOptions) on one draw of the 1-D plant:
+    the draw's plant and camera (under the config's realism switches, with `injection`'s plant
+    and sensor faults, a regrasp_common.inject.SimInjection); the runner's RunResult."""
+    import dataclasses
+
+    from regrasp_common.inject import SimInjection
     from regrasp_control.core.runner import SensorModel, run_regrasp
 
-    cfg = _model_config(job)
-    window = job.velocity_window or cfg.plant.velocity_window
-    inj = job.injection.sim  # --inject toss_scale / frame_drop / frame_freeze on the 1-D plant
+    inj = injection if injection is not None else SimInjection()
+    window = velocity_window or cfg.plant.velocity_window
     # the draw's camera under the config's realism switches (latency, noise, jitter, blur, ...)
     sensor = SensorModel.from_config(
         cfg, rate=draw.camera_rate, latency=draw.latency, noise=draw.noise_y, window=window
     )
     if inj.frame_drop > 0.0:  # an injected frame drop on top of the camera's own drops
-        import dataclasses
-
         sensor = dataclasses.replace(
             sensor, drop_rate=1.0 - (1.0 - sensor.drop_rate) * (1.0 - inj.frame_drop)
         )
+    return run_regrasp(
+        cfg,
+        draw.y0,
+        draw.y_goal,
+        controller=controller,
+        plant_overrides={
+            "mass": draw.mass,
+            "mu": draw.mu,
+            "nu": draw.nu,
+            "toss_scale": draw.toss_scale * inj.toss_scale,
+        },
+        sensor=sensor,
+        seed=draw.seed,
+        record=False,
+        frame_freeze=inj.frame_freeze,
+    )
+
+
+def run_model_draw(job: Job, draw: Draw) -> list[dict]:
+    """Every controller of the job on the same draw (same plant, same camera noise seed)."""
+    cfg = _model_config(job)
+    inj = job.injection.sim  # --inject toss_scale / frame_drop / frame_freeze on the 1-D plant
     rows = []
     for c in job.controllers:
         t0 = time.perf_counter()
         try:
-            r = run_regrasp(
-                cfg,
-                draw.y0,
-                draw.y_goal,
-                controller=c,
-                plant_overrides={
-                    "mass": draw.mass,
-                    "mu": draw.mu,
-                    "nu": draw.nu,
-                    "toss_scale": draw.toss_scale * inj.toss_scale,
-                },
-                sensor=sensor,
-                seed=draw.seed,
-                record=False,
-                frame_freeze=inj.frame_freeze,
-            )
+            r = run_model(cfg, draw, c, job.velocity_window, inj)
         except Exception as exc:  # one bad run must not end the campaign: it is counted
             rows.append(
                 _row(

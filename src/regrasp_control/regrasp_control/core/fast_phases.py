@@ -362,7 +362,7 @@ def catch(ctl, run, m):
     # held only as long as stopping the bar needs (the gripper's own brake goes on in the slide)
     stop = fr.clamp_speed / max(_brake_decel_low(ctl, fr, abs(a)), 1e-6)
     held = m.t - fr.t_stage >= s.jaw_close_time + stop + p.control_period - 1e-9
-    bounds = (-p.goal_tolerance, p.goal_tolerance)  # start_slide's: below, hold, slide
+    bounds = (-p.goal_tolerance, p.goal_tolerance)  # start_slide decides below the goal or not
     if (
         held
         and abs(m.y_dot) <= p.epsilon
