@@ -9,8 +9,14 @@ import pytest
 from regrasp_common.ros_env import ensure_ros_environment
 
 # 1..101 are safe domain ids here; parallel test runs (and CI beside a developer) must not
-# cross-talk.
-_BASE_DOMAIN_ID = int(os.environ.get("REGRASP_TEST_DOMAIN_ID", 1 + os.getpid() % 100))
+# cross-talk. One base per pytest run: the controller picks it and its xdist workers inherit it
+# (a base per worker process, from each one's pid, let two workers' domains collide).
+if "REGRASP_TEST_DOMAIN_ID" not in os.environ and "PYTEST_XDIST_WORKER" not in os.environ:
+    os.environ["REGRASP_TEST_DOMAIN_ID"] = str(1 + os.getpid() % 100)
+_RUN_UID = os.environ.get("PYTEST_XDIST_TESTRUNUID", "")  # the same in every worker of a run
+_BASE_DOMAIN_ID = int(
+    os.environ.get("REGRASP_TEST_DOMAIN_ID", 1 + (int(_RUN_UID, 16) if _RUN_UID else 0) % 100)
+)
 # A pytest-xdist worker (gw0, gw1, ...) is a process of its own: 25 domains further on per worker
 # (regrasp_testing.demo_pool takes the domain 50 on as well, so two workers use four distinct ones).
 _WORKER = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0")[2:] or 0)

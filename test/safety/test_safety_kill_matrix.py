@@ -69,7 +69,10 @@ def summary_of(pool, spec: str, hardware_gripper: str) -> dict:
 
 def assert_held(r, spec: str, reason: str) -> None:
     faults = r.get("faults") or []
-    assert faults and faults[0]["fault"] == spec, f"{spec} was not injected: {faults}"
+    phases = [ph["name"] for ph in r.get("phases") or []]
+    assert faults and faults[0]["fault"] == spec, (
+        f"{spec} was not injected: {faults}; the run ended {r['reason']!r} after phases {phases}"
+    )
     assert not r.get("action_success") and not r["success"], f"{spec}: succeeded despite it"
     assert re.search(reason, r["reason"]), f"{spec}: reason {r['reason']!r} does not match"
     assert not r["dropped"], f"{spec}: ground truth shows the bar out of the jaws ({r['reason']})"
