@@ -1,7 +1,10 @@
 """The controller against a late, inexact arm (told nominal limits only): the arm observer's fit
-(core/arm_observer.py), and the release that waits for the arm to brake."""
+(core/arm_observer.py), refitted at each toss, the release that waits for the arm to brake, the
+impulse that lasts until the arm moves, the top-end catch and the goal clamp that learns."""
 
 import dataclasses
+import math
+import types
 from pathlib import Path
 
 import pytest
@@ -10,10 +13,18 @@ from regrasp_common.arm_profiles import ArmResponse, profile
 from regrasp_common.config import load_config
 from regrasp_common.variants import PRESETS, replace_options
 from regrasp_control.core.arm_observer import ArmObserver
+from regrasp_control.core.phases import MAX_CLAMP_CORRECTION, Flight, Run, learn_clamp
 from regrasp_control.core.runner import run_regrasp
+from regrasp_control.core.state_machine import (
+    ControllerParams,
+    Measurement,
+    Phase,
+    RegraspController,
+)
 
 REAL = load_config(Path(__file__).resolve().parents[2] / "config" / "manipulator_h_real.yaml")
 ARM_ONLY = dataclasses.replace(REAL, realism=REAL.realism.only("arm"))
+P_REAL = ControllerParams.from_config(REAL)
 
 
 def _drive(arm, obs, n=300, dt=0.001):
@@ -60,19 +71,118 @@ def test_release_waits_for_the_arm_to_brake():
     assert not p.success
 
 
-def test_a_bar_sliding_out_at_its_top_end_is_caught_not_dropped():
-    """A draw of the realistic campaign (grasped 28 mm from the bar's top end, the goal 0.27 m
-    down the bar) whose toss goes wrong: the bar slides down in the open jaws after the release.
-    With catch_at_top_end the jaws clamp before it leaves them (the run then ends in the safe
-    hold, the bar held); without it the bar drops."""
-    from regrasp_bringup.sweep.draws import Mismatch, draw_runs
-    from regrasp_bringup.sweep.workers import run_model
+def test_a_bar_sliding_towards_its_top_end_in_flight_is_caught_before_it_leaves():
+    """catch_at_top_end: in flight, a bar sliding down in the open jaws (a release the arm ran
+    on from, a toss that did not rise) is caught once the stop at the nominal friction, twice,
+    and one camera frame more of fall would take it past the top end's margin."""
+    for top_end in (True, False):
+        c = RegraspController(P_REAL, replace_options(PRESETS["regrasp"], catch_at_top_end=top_end))
+        c.start(0.2)
+        c.step(_meas(0.0, y=0.03))  # the toss starts
+        run = c._run
+        run.t_release = 0.0  # released: in flight, the catch not armed (the bar never rose)
+        m = _meas(0.1, y=0.012, y_dot=-0.3)
+        caught = Flight.catch_check(c, run, m)
+        if top_end:
+            assert caught is not None and c.phase == Phase.CATCH
+            assert "top end" in c.transitions[-1].reason
+            assert caught.normal_force >= P_REAL.catch_force
+        else:
+            assert caught is None  # it slides on, and out of the jaws
+    # far from the end the same fall is left to the apex rule
+    c = RegraspController(P_REAL, "regrasp")
+    c.start(0.2)
+    c.step(_meas(0.0, y=0.2))
+    c._run.t_release = 0.0
+    assert Flight.catch_check(c, c._run, _meas(0.1, y=0.15, y_dot=-0.3)) is None
 
-    draw = draw_runs(REAL, 24, 12, Mismatch(mass=0.3, mu=0.2, nu=0.2), 0.0005, 60.0, 0.03)[10]
-    assert draw.y0 < 0.03 and draw.y_goal > 0.25
 
-    caught = run_model(REAL, draw, PRESETS["regrasp"])
-    assert not caught.dropped, caught.reason
-    assert caught.reason.startswith("caught at y = "), caught.reason  # the safe hold after it
-    naive = run_model(REAL, draw, replace_options(PRESETS["regrasp"], catch_at_top_end=False))
-    assert naive.dropped, naive.reason
+def _meas(t, y=0.05, y_dot=0.0, v_w=0.0):
+    return Measurement(
+        t=t,
+        gripper_height=0.0,
+        gripper_velocity=v_w,
+        y=y,
+        y_dot=y_dot,
+        object_stamp=t,
+        object_valid=True,
+    )
+
+
+def _toss_on_a_late_arm(options, t_goal=0.005, duration=0.3):
+    """The controller and the Manipulator-H arm (8 ms command cycle, 16 ms delay, 15 ms lag),
+    the bar held at rest in the jaws. The arm runs before the goal comes, so its command samples
+    (every 8 ms from t = 0) miss the 1 ms impulse that starts at t_goal."""
+    c = RegraspController(P_REAL, options)
+    arm = ArmResponse(profile("manipulator_h"))
+    dt = P_REAL.control_period
+    v = v_max = 0.0
+    for k in range(int(round(duration / dt))):
+        t = k * dt
+        if k == int(round(t_goal / dt)):
+            c.start(0.2)
+        cmd = c.step(_meas(t, y=0.05, v_w=v))
+        v += arm.step(t, cmd.accel, v, dt) * dt
+        v_max = max(v_max, v)
+    return c, v_max
+
+
+def test_the_impulse_lasts_until_a_late_arm_moves():
+    c, v = _toss_on_a_late_arm(PRESETS["regrasp"])
+    pumped = [tr for tr in c.transitions if tr.target == Phase.ENERGY_PUMPING]
+    assert pumped and "the gripper rises at" in pumped[0].reason
+    # held for the arm's command cycle and delay, not the 1 ms of energy.impulse_duration
+    assert pumped[0].t - c.transitions[0].t > 0.01
+    assert v > 1.0  # the toss went on (released, caught) at the arm's speeds
+    # as printed, the impulse lasts 1 ms: the arm never sees it, and (14) keeps y_w_dot at 0
+    late = replace_options(PRESETS["regrasp"], impulse_until_moving=False)
+    c, v = _toss_on_a_late_arm(late)
+    assert c.phase == Phase.ENERGY_PUMPING and v == 0.0
+
+
+def test_an_arm_that_does_not_move_under_the_impulse_aborts_into_the_hold():
+    c = RegraspController(P_REAL, "regrasp")
+    c.start(0.2)
+    dt = P_REAL.control_period
+    t = 0.0
+    while c.phase not in (Phase.ABORT, Phase.DONE) and t <= P_REAL.max_toss_time + 0.1:
+        cmd = c.step(_meas(t, v_w=0.0))
+        t += dt
+    assert c.phase == Phase.ABORT and "did not rise under the impulse" in c.outcome.reason
+    assert cmd.normal_force >= P_REAL.mass * 9.81 / P_REAL.mu
+
+
+def test_each_toss_fits_the_arm_again():
+    """A regrasp that begins with a slide (downward goal) has no fit of the arm: the re-toss after
+    a clamp that passed the goal starts one, so the brake acts on the predicted speed."""
+    c = RegraspController(P_REAL, "regrasp")
+    c.start(0.1)
+    c.step(_meas(0.0, y=0.3))
+    assert c.phase == Phase.SLIDE and not c._run.arm.fitting
+    t, dt = 0.0, P_REAL.control_period
+    while c.phase != Phase.IMPULSE and t < 1.0:
+        t += dt
+        c.step(_meas(t, y=0.09))  # the bar already 10 mm below the goal: clamp, then re-toss
+    assert c.phase == Phase.IMPULSE and "re-toss" in c.transitions[-1].reason
+    assert c._run.arm.fitting
+
+
+def test_the_goal_clamp_learns_where_it_leaves_the_bar():
+    ctl = types.SimpleNamespace(
+        options=PRESETS["regrasp"], p=types.SimpleNamespace(goal_tolerance=0.002)
+    )
+    run = Run(y_goal=0.1, offset=0.07, t_start=0.0)
+    learn_clamp(ctl, run, 0.003)  # held 3 mm short: the next clamp aims 3 mm further down
+    assert run.clamp_correction == pytest.approx(0.003)
+    learn_clamp(ctl, run, -0.001)  # then 1 mm past it
+    assert run.clamp_correction == pytest.approx(0.002)
+    learn_clamp(ctl, run, 0.005)  # bounded to MAX_CLAMP_CORRECTION goal tolerances
+    assert run.clamp_correction == pytest.approx(MAX_CLAMP_CORRECTION * 0.002)
+    before = run.clamp_correction
+    learn_clamp(ctl, run, 0.05)  # a far miss is no clamp's bias
+    learn_clamp(ctl, run, math.nan)
+    assert run.clamp_correction == before
+    off = types.SimpleNamespace(options=PRESETS["paper_fixed"], p=ctl.p)
+    run = Run(y_goal=0.1, offset=0.07, t_start=0.0)
+    learn_clamp(off, run, 0.003)
+    assert run.clamp_correction == 0.0

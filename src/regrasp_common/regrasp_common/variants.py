@@ -64,6 +64,13 @@ class ControllerOptions:
     # In flight, a bar sliding down in the open jaws towards its top end is caught before it leaves
     # them (as one rising towards its bottom end is).
     catch_at_top_end: bool = True
+    # The impulse (18) lasts until the gripper rises (at half the speed delta x
+    # energy.impulse_duration it gives an ideal arm): an arm whose command cycle or delay is longer
+    # than the impulse never sees it, and (14) keeps y_w_dot = 0 for ever.
+    impulse_until_moving: bool = True
+    # The goal clamp learns where it leaves the bar: a hold short above y_d (the slide resumes)
+    # or past it (a re-toss) moves the next clamp of the regrasp by that error.
+    learn_clamp: bool = True
 
 
 # The paper's algorithm as printed: every switch of the project's controller off.
@@ -89,6 +96,8 @@ _PAPER = ControllerOptions(
     latency_margin=False,
     resume_slide=False,
     catch_at_top_end=False,
+    impulse_until_moving=False,
+    learn_clamp=False,
 )
 
 PRESETS: dict[str, ControllerOptions] = {

@@ -40,6 +40,11 @@ def impulse(delta: float) -> float:
     return delta
 
 
+def impulse_velocity(delta: float, duration: float) -> float:
+    """The gripper speed the impulse (18) gives an ideal arm: delta x its duration, m/s."""
+    return delta * duration
+
+
 def energy_law(gamma: float, e: float, e_goal: float, gripper_velocity: float) -> float:
     """a = -Gamma (E - E_d) y_w_dot: eq. (14)."""
     return -gamma * (e - e_goal) * gripper_velocity

@@ -27,7 +27,13 @@ from regrasp_common.variants import ControllerOptions
 from regrasp_control.core import clqr as clqr_mod
 from regrasp_control.core.arm_observer import ArmObserver
 from regrasp_control.core.controller_params import ControllerParams
-from regrasp_control.core.energy import STALL_ACCEL, EnergyToss, RiseMonitor
+from regrasp_control.core.energy import (
+    STALL_ACCEL,
+    EnergyToss,
+    RiseMonitor,
+    impulse,
+    impulse_velocity,
+)
 from regrasp_control.core.estimator import BarStateFilter
 from regrasp_control.core.friction import G, friction_force, net_tangential_force
 from regrasp_control.core.messages import Command, Measurement, Phase
@@ -52,6 +58,11 @@ SETTLE_ACCEPT_FRACTION = 0.5
 # Goal clamp with latency_margin: clamp early by this share of |y_dot| times the newest sample's
 # age.
 CLAMP_LATENCY_SHARE = 0.5
+# impulse_until_moving: the impulse ends once the gripper rises at this share of the speed it gives
+# an ideal arm (an ideal arm's answer after energy.impulse_duration, whatever its gain error).
+IMPULSE_ANSWER_SHARE = 0.5
+# learn_clamp: the correction stays within this many supervision.goal_tolerance either way.
+MAX_CLAMP_CORRECTION = 3.0
 # resume_slide: after the hold, a bar more than this share of the goal tolerance above the goal
 # slides on, at most MAX_RESUMES times.
 RESUME_FRACTION = 0.25
@@ -113,6 +124,9 @@ class Run:
     # the predicted one with predict_arm)
     a_raw: float = 0.0  # measured gripper acceleration over the last period
     resumes: int = 0  # slides resumed after a hold short of the goal
+    # learn_clamp: how far below y_d the goal clamp aims, m (negative: above), from where the
+    # earlier clamps of this regrasp left the bar
+    clamp_correction: float = 0.0
 
     def energy_toss(self) -> EnergyToss:
         if self.toss is None:
@@ -210,7 +224,24 @@ class Impulse(PhaseController):
             frac = min(1.0, left / p.control_period)
             return ctl.held_command(p.open_loop_accel * frac, m, run)
         if elapsed >= p.impulse_duration - TIME_SLACK:
-            return ctl.enter(m, Phase.ENERGY_PUMPING, f"impulse of {p.impulse_duration} s done")
+            if not ctl.options.impulse_until_moving:
+                return ctl.enter(m, Phase.ENERGY_PUMPING, f"impulse of {p.impulse_duration} s done")
+            v_kick = IMPULSE_ANSWER_SHARE * impulse_velocity(p.delta, p.impulse_duration)
+            if m.gripper_velocity >= v_kick:
+                return ctl.enter(
+                    m,
+                    Phase.ENERGY_PUMPING,
+                    f"impulse done after {elapsed:.3f} s: the gripper rises at "
+                    f"{m.gripper_velocity:.4f} m/s",
+                )
+            if m.t - run.t_toss > p.max_toss_time:
+                return ctl.abort_now(
+                    m,
+                    f"the gripper did not rise under the impulse in energy.max_duration "
+                    f"{p.max_toss_time} s (y_w_dot = {m.gripper_velocity:.4f} m/s)",
+                )
+            # the arm has not answered yet (a command cycle or delay longer than the impulse)
+            return ctl.held_command(impulse(p.delta), m, run)
         return ctl.held_command(run.energy_toss().accel(elapsed, m.gripper_velocity), m, run)
 
 
@@ -403,7 +434,8 @@ class Slide(PhaseController):
         margin = 0.0
         if opts.latency_margin:
             margin = CLAMP_LATENCY_SHARE * max(-y_dot, 0.0) * max(m.t - m.object_stamp, 0.0)
-        if opts.goal_clamp and y - ctl.clamp_stop_distance(y_dot) - margin <= run.y_goal:
+        aim = run.y_goal - run.clamp_correction
+        if opts.goal_clamp and y - ctl.clamp_stop_distance(y_dot) - margin <= aim:
             # The semi-active joint cannot lift the bar back: clamp before it passes below y_d
             # (the cLQR's rest point is off y_d by (g/k1) dm under a mass error).
             return ctl.enter(
@@ -496,6 +528,7 @@ class Hold(PhaseController):
         short = ctl.options.resume_slide and run.resumes < MAX_RESUMES and error > 0.0
         if abs(error) > p.goal_tolerance and not short:
             if error < 0.0:
+                learn_clamp(ctl, run, error)
                 redo = ctl.retoss(
                     run, m, f"bar moved during the hold to y = {m.y:.4f} m, below the goal"
                 )
@@ -512,11 +545,18 @@ class Hold(PhaseController):
                 and run.clamped_at_rest
             ):
                 # stopped short of the goal (an early clamp): the slide goes on from here
+                learn_clamp(ctl, run, error)
                 run.resumes += 1
                 run.rest_since = math.nan
                 run.integral = 0.0
                 return ctl.enter(
                     m, Phase.SLIDE, f"held {error * 1e3:+.2f} mm above the goal: slide on"
+                )
+            if abs(error) > p.goal_tolerance:  # short above it, and the slide cannot go on
+                return ctl.abort_now(
+                    m,
+                    f"held at y = {m.y:.4f} m, {error * 1e3:+.2f} mm off the goal, beyond "
+                    f"supervision.goal_tolerance (slides resumed: {run.resumes})",
                 )
             ctl.finish(
                 m.t, Phase.DONE, f"regrasp done at y = {m.y:.4f} m, error {error * 1e3:+.2f} mm"
@@ -524,6 +564,16 @@ class Hold(PhaseController):
             return ctl.safe_hold_command(m)
         # the clamp of the catch: stops a bar still sliding within a fraction of a millimetre
         return ctl.safe_hold_command(m, floor=p.catch_force if ctl.options.goal_clamp else 0.0)
+
+
+def learn_clamp(ctl: Switcher, run: Run, error: float) -> None:
+    """learn_clamp: a clamp left the bar `error` off y_d (held short: > 0; passed it: < 0); the
+    next goal clamp of this regrasp aims that much further on (within MAX_CLAMP_CORRECTION
+    goal tolerances), as the stop's bias (jaw lag, deadband, a friction error) repeats."""
+    bound = MAX_CLAMP_CORRECTION * ctl.p.goal_tolerance
+    if not ctl.options.learn_clamp or not abs(error) <= bound:
+        return  # a far miss is no clamp's bias (an early stop in a fast slide, a lost catch)
+    run.clamp_correction = max(-bound, min(bound, run.clamp_correction + error))
 
 
 def phase_controllers() -> dict[Phase, PhaseController]:

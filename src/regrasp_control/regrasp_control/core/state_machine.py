@@ -616,6 +616,11 @@ class RegraspController:
         run.catch_armed = False
         run.rise = RiseMonitor()
         run.last_accel = 0.0
+        if run.arm is not None:
+            # each toss fits the arm again: a regrasp that began with a slide (or a toss cut
+            # short) has no fit yet, and an unfitted delay lets the brake limit-cycle
+            run.arm.reset(m.gripper_velocity)
+            run.v_raw = m.gripper_velocity
         f_min = self._flight_friction()
         if self.options.compensate_toss_loss or self.options.open_loop_toss:
             e_goal = compensated_goal_energy(p.mass, m.y, aim, f_min, p.brake_accel)
