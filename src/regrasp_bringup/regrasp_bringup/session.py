@@ -50,6 +50,9 @@ RECORDED_LOOP_TOPICS = (
 # emulated Protocol 2.0 bus (regrasp_hardware.emulated_gripper) whose motor currents drive the sim.
 HARDWARE_GRIPPERS = ("none", "emulated")
 EMULATED_MAX_COMM_FAILURES = 10
+# The emulated servos answer from a thread of a process that a loaded host deschedules for tens of
+# ms at a time: they are given the longest status-packet latency the section allows.
+EMULATED_PACKET_LATENCY = 0.1
 
 
 def _emulated_gripper_rig(config_path, context, namespace="", real_time: bool = False):
@@ -64,8 +67,12 @@ def _emulated_gripper_rig(config_path, context, namespace="", real_time: bool = 
     jaws = load_config(config_path, sections=("jaws",)).jaws
     # The servos' bus watchdog stays off (the section's default: a tripped watchdog opens the jaws;
     # docs/hardware.md). A loaded host pauses the lockstep simulation now and then: more failed
-    # cycles in a row are tolerated than on hardware before the driver calls the bus lost.
-    emulated = {"max_comm_failures": EMULATED_MAX_COMM_FAILURES}
+    # cycles in a row, and later answers, are tolerated than on hardware before the driver calls
+    # the bus lost.
+    emulated = {
+        "max_comm_failures": EMULATED_MAX_COMM_FAILURES,
+        "packet_latency": EMULATED_PACKET_LATENCY,
+    }
     params = [Parameter("use_sim_time", value=not real_time)] + [
         Parameter(f"hardware.{k}", value=v) for k, v in emulated.items()
     ]
