@@ -8,7 +8,7 @@ import random
 import pytest
 
 from regrasp_common.config import load_config
-from regrasp_control.core.estimator import AT_REST, BarStateFilter
+from regrasp_control.core.estimator import AT_REST, MAX_REJECTIONS, OUTLIER_GATE, BarStateFilter
 from regrasp_control.core.runner import SensorModel, run_regrasp
 from regrasp_perception.velocity import backward_difference
 
@@ -60,6 +60,44 @@ def test_filter_refuses_old_samples_and_bad_settings():
     for bad in (0.0, -1.0, math.nan):
         with pytest.raises(ValueError, match="meas_noise"):
             BarStateFilter(bad, 0.1, 3.0)
+
+
+def _held_filter(gate):
+    f = BarStateFilter(NOISE, 0.1, 3.0, gate=gate)
+    f.start(0.0, 0.2)
+    f.set_input(0.0, 0.0, AT_REST)  # clamped: the prediction is exact
+    for k in range(1, 6):
+        assert f.update(k / 60.0, 0.2)
+    return f
+
+
+def test_the_gate_refuses_a_false_detection_and_keeps_the_state():
+    f = _held_filter(OUTLIER_GATE)
+    before = f.estimate(0.1)
+    assert not f.update(6 / 60.0, 0.2 - 0.016)  # a false detection 16 mm off, 32 sigma
+    assert f.rejected == 1 and f.estimate(0.1) == before
+    assert f.update(7 / 60.0, 0.2 + 0.0004)  # a true sample right after is fused
+    assert f.rejections == 0
+    # without the gate the same sample pulls y millimetres off
+    g = _held_filter(0.0)
+    assert g.update(6 / 60.0, 0.2 - 0.016)
+    assert g.estimate(0.1)[0] < 0.2 - 0.001
+
+
+def test_the_gate_lets_a_track_that_stays_off_in():
+    """The bar really moved (a slip the model did not predict): after MAX_REJECTIONS refusals in
+    a row the next sample is taken, and y follows it."""
+    f = _held_filter(OUTLIER_GATE)
+    y_new = 0.2 - 0.03
+    taken = [f.update((6 + k) / 60.0, y_new) for k in range(MAX_REJECTIONS + 2)]
+    assert taken == [False] * MAX_REJECTIONS + [True, True]
+    assert f.estimate((7 + MAX_REJECTIONS) / 60.0)[0] == pytest.approx(y_new, abs=1e-3)
+
+
+@pytest.mark.parametrize("bad", [-1.0, math.nan, math.inf])
+def test_a_bad_gate_is_refused_naming_it(bad):
+    with pytest.raises(ValueError, match="gate"):
+        BarStateFilter(NOISE, 0.1, 3.0, gate=bad)
 
 
 def test_at_rest_event_acts_at_its_own_time():

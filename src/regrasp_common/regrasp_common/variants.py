@@ -71,6 +71,15 @@ class ControllerOptions:
     # The goal clamp learns where it leaves the bar: a hold short above y_d (the slide resumes)
     # or past it (a re-toss) moves the next clamp of the regrasp by that error.
     learn_clamp: bool = True
+    # The state filter's validation gate (estimator.OUTLIER_GATE): a camera sample far off the
+    # prediction (a false detection) is refused, unless the next ones say the same.
+    reject_outliers: bool = True
+    # The hold judges where the clamp left the bar on camera samples taken after the clamp (their
+    # median), not on the filter's guess over the camera's blind window (phases.Hold).
+    measured_hold: bool = True
+    # A resumed slide is a free-fall pulse of the open jaws timed from the measured distance to
+    # y_d, its timing learned pulse by pulse (phases.Slide.pulse), instead of the cLQR again.
+    stepped_approach: bool = True
 
 
 # The paper's algorithm as printed: every switch of the project's controller off.
@@ -98,6 +107,9 @@ _PAPER = ControllerOptions(
     catch_at_top_end=False,
     impulse_until_moving=False,
     learn_clamp=False,
+    reject_outliers=False,
+    measured_hold=False,
+    stepped_approach=False,
 )
 
 PRESETS: dict[str, ControllerOptions] = {

@@ -26,6 +26,10 @@ _PINNED_VARIANCE = 1e-12
 # Events of an input (set_input): the bar held at rest from then on / the model error is zero then.
 AT_REST = 2
 NO_BIAS = 1
+# The validation gate (reject_outliers): a sample further than this many sigma of the innovation
+# from the prediction is refused, at most MAX_REJECTIONS in a row.
+OUTLIER_GATE = 10.0
+MAX_REJECTIONS = 2
 
 
 def _pinned(P: list[list[float]]) -> list[list[float]]:
@@ -41,7 +45,16 @@ class BarStateFilter:
     m/s^3/sqrt(Hz) (how fast the model error may change, e.g. between sliding and sticking).
     """
 
-    def __init__(self, meas_noise: float, accel_noise: float, bias_noise: float):
+    def __init__(
+        self,
+        meas_noise: float,
+        accel_noise: float,
+        bias_noise: float,
+        gate: float = 0.0,
+        max_rejections: int = MAX_REJECTIONS,
+    ):
+        if not (math.isfinite(gate) and gate >= 0.0):
+            raise ValueError(f"gate = {gate!r} must be a finite number >= 0 (0: no gate)")
         for name, v in (
             ("meas_noise", meas_noise),
             ("accel_noise", accel_noise),
@@ -58,6 +71,12 @@ class BarStateFilter:
         # (from t, u, event): u piecewise constant; the event (AT_REST, NO_BIAS or 0) acts at t
         self.inputs: deque[tuple[float, float, int]] = deque()
         self.started = False
+        # the validation gate: a sample further than gate * sqrt(S) from the prediction is refused,
+        # at most max_rejections in a row (then the track has moved: it is taken, y let go)
+        self.gate = float(gate)
+        self.max_rejections = int(max_rejections)
+        self.rejections = 0
+        self.rejected = 0  # samples refused since the start
 
     def start(
         self,
@@ -76,6 +95,7 @@ class BarStateFilter:
         self.inputs.clear()
         self.inputs.append((float(t), 0.0, 0))
         self.started = True
+        self.rejections = 0
 
     def set_input(self, t: float, u: float, event: int = 0) -> None:
         """The model acceleration of the joint from time t on (until the next call).
@@ -150,10 +170,28 @@ class BarStateFilter:
 
     def update(self, stamp: float, y: float) -> bool:
         """Fuse a camera sample taken at `stamp`; False (ignored) when it is not newer than the
-        last."""
+        last, or the gate refuses it (a false detection: more than gate sigma off the
+        prediction, and not yet max_rejections + 1 such samples in a row)."""
         if not self.started or not (stamp > self.t and math.isfinite(y)):
             return False
+        x, P = self.x, self.P
         self._propagate(self.t, stamp)
+        if self.gate > 0.0:
+            innovation = y - self.x[0]
+            if innovation**2 > self.gate**2 * (self.P[0][0] + self.r):
+                if self.rejections < self.max_rejections:
+                    # a false detection (or a glint): the state stays as it was
+                    self.x, self.P = x, P
+                    self.rejections += 1
+                    self.rejected += 1
+                    return False
+                # the same story max_rejections + 1 times in a row: the bar is there
+                self.inflate_position(abs(innovation))
+            self.rejections = 0
+        return self._fuse(stamp, y)
+
+    def _fuse(self, stamp: float, y: float) -> bool:
+        """The Kalman update with a sample at `stamp` (x and P already predicted to it)."""
         P = self.P
         s = P[0][0] + self.r
         k = [P[i][0] / s for i in range(3)]
@@ -188,4 +226,4 @@ class BarStateFilter:
         return math.sqrt(max(self.P[0][0], 0.0))
 
 
-__all__ = ["BarStateFilter", "AT_REST", "NO_BIAS"]
+__all__ = ["BarStateFilter", "AT_REST", "NO_BIAS", "OUTLIER_GATE", "MAX_REJECTIONS"]

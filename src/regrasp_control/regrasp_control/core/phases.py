@@ -67,6 +67,15 @@ MAX_CLAMP_CORRECTION = 3.0
 # slides on, at most MAX_RESUMES times.
 RESUME_FRACTION = 0.25
 MAX_RESUMES = 6
+# measured_hold: the hold judges where the clamp left the bar on the median of this many camera
+# samples exposed at least HOLD_SETTLE after the clamp (the jaws' bus latency and lag, the stop):
+# the filter's y over the camera's blind window is the slide model's guess.
+HOLD_SAMPLES = 3
+HOLD_SETTLE = 0.02
+# stepped_approach: a resumed slide is a free-fall pulse of the open jaws (f_min / nu) whose length
+# T = t0 + sqrt(2 d / a) covers the measured distance d to y_d; t0 (the jaws' opening delay less
+# their closing one, start 0: the first pulse falls short) is learned from each pulse's fall.
+PULSE_MIN_FALL = 2e-4  # m: a smaller fall is no fall (camera noise): t0 at least that pulse's T
 
 
 def accept_tolerance(p: ControllerParams, options: ControllerOptions) -> float:
@@ -127,6 +136,21 @@ class Run:
     # learn_clamp: how far below y_d the goal clamp aims, m (negative: above), from where the
     # earlier clamps of this regrasp left the bar
     clamp_correction: float = 0.0
+    # the camera's last valid sample as it came (stamp, y): what measured_hold judges on
+    sample: tuple[float, float] = (-math.inf, math.nan)
+    hold_entry: float = math.nan  # when the current hold's clamp was commanded
+    hold_samples: list[float] = field(default_factory=list)  # y of its samples after the clamp
+    hold_last: float = -math.inf  # stamp of the last of them
+    # stepped_approach: the current pulse (its start, length, and the measured y it fell from) and
+    # the learned t0 of the pulses
+    pulse_start: float = math.nan
+    pulse_length: float = math.nan
+    pulse_from: float = math.nan
+    pulse_t0: float = 0.0
+    pulse_fits: int = 0  # the pulses t0 is the mean of
+    stepping: bool = False  # this slide resumes from a hold short of the goal
+    pulse_pending: bool = False  # a pulse ended in a clamp whose hold has not measured it yet
+    hold_after_pulse: bool = False  # the current hold follows a pulse
 
     def energy_toss(self) -> EnergyToss:
         if self.toss is None:
@@ -394,6 +418,7 @@ class Catch(PhaseController):
 
     def command(self, ctl: Switcher, run: Run, m: Measurement) -> Command:
         p = ctl.p
+        run.stepping = False  # the slide after a catch is the cLQR's
         if ctl.time_in_phase(m) >= p.clamp_duration - TIME_SLACK:
             nxt = ctl.after_catch(run, m)
             if nxt is not None:
@@ -415,6 +440,8 @@ class Slide(PhaseController):
 
     def command(self, ctl: Switcher, run: Run, m: Measurement) -> Command:
         p, opts = ctl.p, ctl.options
+        if opts.stepped_approach and run.stepping:
+            return self.pulse(ctl, run, m)
         lo = min(p.end_margin, 0.5 * run.y_goal)
         hi = p.length - min(p.end_margin, 0.5 * (p.length - run.y_goal))
         if not lo <= m.y <= hi:
@@ -460,6 +487,31 @@ class Slide(PhaseController):
             if done:
                 return done
         return ctl.command(m, a, f_n, f, clipped=clipped)
+
+    @staticmethod
+    def pulse(ctl: Switcher, run: Run, m: Measurement) -> Command:
+        """stepped_approach: from rest short above y_d (the hold measured it there), the jaws
+        open for T = t0 + sqrt(2 d / a) (a: the nominal fall in open jaws), then clamp (HOLD):
+        no model of the sliding friction or of the camera's blind window decides where it stops."""
+        p = ctl.p
+        f_n = p.f_min / p.nu
+        fall = G - (p.nu / p.mass) * f_n
+        entry = m.t - ctl.time_in_phase(m)
+        if entry != run.pulse_start:
+            run.pulse_start, run.pulse_from = entry, m.y
+            d = max(m.y - run.y_goal, 0.0)
+            run.pulse_length = max(run.pulse_t0, 0.0) + math.sqrt(2.0 * d / fall)
+        if ctl.time_in_phase(m) >= run.pulse_length - TIME_SLACK:
+            run.pulse_pending = True
+            return ctl.enter(
+                m,
+                Phase.HOLD,
+                f"pulse of {run.pulse_length * 1e3:.1f} ms from "
+                f"{(run.pulse_from - run.y_goal) * 1e3:+.2f} mm: clamp, firm static hold",
+            )
+        a = ctl.brake_accel(m.gripper_velocity)
+        f = friction_force(f_n, m.y_dot, net_tangential_force(p.mass, a), p.mu, p.nu, p.epsilon)
+        return ctl.command(m, a, f_n, f)
 
     @staticmethod
     def settle_check(ctl: Switcher, run: Run, m: Measurement) -> Command | None:
@@ -517,18 +569,35 @@ class Slide(PhaseController):
 
 class Hold(PhaseController):
     """The firm static hold: the safe hold's clamp (with the catch's clamp where the variant has the
-    goal clamp) for supervision.hold_time, then DONE; a bar that moves off the goal aborts."""
+    goal clamp) for supervision.hold_time, then DONE; a bar that moves off the goal aborts.
+
+    With measured_hold the hold judges on the camera's samples exposed after the clamp (their
+    median, once HOLD_SAMPLES are in) instead of the filter's prediction, and restarts the filter
+    there before the slide resumes or the bar is tossed again."""
 
     phase = Phase.HOLD
 
     def command(self, ctl: Switcher, run: Run, m: Measurement) -> Command:
         p = ctl.p
+        measured = ctl.options.measured_hold
+        after_pulse = False
+        if measured:
+            y_held = self.measured_y(ctl, run, m)
+            if y_held is None:  # not seen at rest under the clamp yet: hold on
+                return ctl.safe_hold_command(m, floor=self._floor(ctl))
+            if run.filter is not None:
+                run.filter.start(run.hold_last, y_held, 0.0)
+            m = dataclasses.replace(m, y=y_held, y_dot=0.0)
+            after_pulse = run.hold_after_pulse  # the error is the pulse's, not a clamp's bias
+            if run.pulse_pending:
+                learn_pulse(ctl, run, run.pulse_from - y_held)
         error = m.y - run.y_goal
         # stopped short above the goal is not a fault when the slide may resume from there
         short = ctl.options.resume_slide and run.resumes < MAX_RESUMES and error > 0.0
         if abs(error) > p.goal_tolerance and not short:
             if error < 0.0:
-                learn_clamp(ctl, run, error)
+                if not after_pulse:
+                    learn_clamp(ctl, run, error)
                 redo = ctl.retoss(
                     run, m, f"bar moved during the hold to y = {m.y:.4f} m, below the goal"
                 )
@@ -542,11 +611,13 @@ class Hold(PhaseController):
                 ctl.options.resume_slide
                 and error > RESUME_FRACTION * p.goal_tolerance
                 and run.resumes < MAX_RESUMES
-                and run.clamped_at_rest
+                and (run.clamped_at_rest or measured)
             ):
                 # stopped short of the goal (an early clamp): the slide goes on from here
-                learn_clamp(ctl, run, error)
+                if not after_pulse:
+                    learn_clamp(ctl, run, error)
                 run.resumes += 1
+                run.stepping = True
                 run.rest_since = math.nan
                 run.integral = 0.0
                 return ctl.enter(
@@ -562,8 +633,46 @@ class Hold(PhaseController):
                 m.t, Phase.DONE, f"regrasp done at y = {m.y:.4f} m, error {error * 1e3:+.2f} mm"
             )
             return ctl.safe_hold_command(m)
+        return ctl.safe_hold_command(m, floor=self._floor(ctl))
+
+    @staticmethod
+    def _floor(ctl: Switcher) -> float:
         # the clamp of the catch: stops a bar still sliding within a fraction of a millimetre
-        return ctl.safe_hold_command(m, floor=p.catch_force if ctl.options.goal_clamp else 0.0)
+        return ctl.p.catch_force if ctl.options.goal_clamp else 0.0
+
+    @staticmethod
+    def measured_y(ctl: Switcher, run: Run, m: Measurement) -> float | None:
+        """The median y of the camera samples exposed HOLD_SETTLE or more after this hold's
+        clamp, once HOLD_SAMPLES are in (one false detection among them is outvoted); None
+        before."""
+        entry = m.t - ctl.time_in_phase(m)
+        if entry != run.hold_entry:  # a new hold
+            run.hold_entry, run.hold_samples, run.hold_last = entry, [], -math.inf
+            run.hold_after_pulse = run.pulse_pending
+        stamp, y = run.sample
+        if stamp >= entry + HOLD_SETTLE and stamp > run.hold_last and math.isfinite(y):
+            run.hold_samples.append(y)
+            run.hold_last = stamp
+        if len(run.hold_samples) < HOLD_SAMPLES:
+            return None
+        ys = sorted(run.hold_samples)
+        n = len(ys)
+        return ys[n // 2] if n % 2 else 0.5 * (ys[n // 2 - 1] + ys[n // 2])
+
+
+def learn_pulse(ctl: Switcher, run: Run, fell: float) -> None:
+    """stepped_approach: the pulse of length T let the bar fall `fell` (measured at rest before
+    and after): t0 = T - sqrt(2 fell / a) for the next pulse; a pulse too short to move the bar
+    says t0 >= T."""
+    p = ctl.p
+    T = run.pulse_length
+    fall = G - (p.nu / p.mass) * p.f_min / p.nu
+    if fell > PULSE_MIN_FALL:  # t0 the mean of the pulses' (jaw hysteresis, friction ripple)
+        run.pulse_fits += 1
+        run.pulse_t0 += (T - math.sqrt(2.0 * fell / fall) - run.pulse_t0) / run.pulse_fits
+    else:
+        run.pulse_t0 = max(run.pulse_t0, T)
+    run.pulse_pending = False  # learned once per pulse
 
 
 def learn_clamp(ctl: Switcher, run: Run, error: float) -> None:

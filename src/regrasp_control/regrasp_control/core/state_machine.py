@@ -43,7 +43,7 @@ from regrasp_control.core.energy import (
     needs_toss,
     release_velocity,
 )
-from regrasp_control.core.estimator import AT_REST, NO_BIAS, BarStateFilter
+from regrasp_control.core.estimator import AT_REST, NO_BIAS, OUTLIER_GATE, BarStateFilter
 from regrasp_control.core.fast_plan import FastSettings
 from regrasp_control.core.friction import (
     G,
@@ -370,6 +370,8 @@ class RegraspController:
             def handler(run: Run, m: Measurement) -> Command:
                 return self.phases[phase].command(self, run, m)
 
+        if m.object_valid and math.isfinite(m.y) and m.object_stamp > run.sample[0]:
+            run.sample = (m.object_stamp, m.y)
         if run.filter is None:
             cmd = handler(run, m)
             self._estimate(run, m, m.y_dot, phase, cmd)
@@ -515,7 +517,10 @@ class RegraspController:
         if self.options.filter_state:
             # the jaws hold the bar: it is at rest relative to them
             run.filter = filt = BarStateFilter(
-                p.object_state_noise, p.filter_accel_noise, p.filter_bias_noise
+                p.object_state_noise,
+                p.filter_accel_noise,
+                p.filter_bias_noise,
+                gate=OUTLIER_GATE if self.options.reject_outliers else 0.0,
             )
             filt.start(m.object_stamp, m.y, 0.0)
             filt.set_input(m.t, 0.0)
