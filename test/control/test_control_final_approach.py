@@ -2,6 +2,7 @@
 (measured_hold), and a slide resumed from a hold short of the goal is a timed free-fall pulse whose
 timing is learned pulse by pulse (stepped_approach)."""
 
+import dataclasses
 import math
 import types
 from pathlib import Path
@@ -11,7 +12,18 @@ import pytest
 from regrasp_common.config import load_config
 from regrasp_common.variants import PRESETS, replace_options
 from regrasp_control.core.friction import G
-from regrasp_control.core.phases import HOLD_SAMPLES, HOLD_SETTLE, Hold, Run, learn_pulse
+from regrasp_control.core.phases import (
+    HOLD_SAMPLES,
+    HOLD_SETTLE,
+    PULSE_AIM_ABOVE,
+    SEPARATION_BAND,
+    SEPARATION_DECEL,
+    STEPPED_AIM_ABOVE,
+    Flight,
+    Hold,
+    Run,
+    learn_pulse,
+)
 from regrasp_control.core.state_machine import (
     ControllerParams,
     Measurement,
@@ -81,13 +93,14 @@ def test_one_false_detection_in_the_hold_is_outvoted():
     c = _held(PRESETS["regrasp"], GOAL + 3e-4)
     run = c._run
     entry = 0.1
-    ys = [GOAL + 3e-4, GOAL - 0.015, GOAL + 2e-4]  # the middle one a false detection
+    ys = [GOAL + 2e-4 + 1e-5 * k for k in range(HOLD_SAMPLES)]
+    ys[1] = GOAL - 0.015  # a false detection
     y = None
     for k, yk in enumerate(ys):
         run.sample = (entry + HOLD_SETTLE + k / RATE, yk)
         y = Hold.measured_y(c, run, _camera(entry + 0.05 + k / RATE, yk))
         assert (y is None) == (k < HOLD_SAMPLES - 1)
-    assert y == pytest.approx(GOAL + 2e-4)
+    assert GOAL + 2e-4 <= y <= GOAL + 2e-4 + 1e-5 * HOLD_SAMPLES
 
 
 def _stepping(y_above):
@@ -106,7 +119,8 @@ def test_a_resumed_slide_is_a_free_fall_pulse_timed_from_the_distance():
     d = 0.004
     c, run = _stepping(d)
     fall = G - P.nu / P.mass * P.f_min / P.nu
-    T = math.sqrt(2.0 * d / fall)  # t0 = 0 before any pulse: the first one falls short
+    # t0 = 0 before any pulse (the first one falls short), aimed PULSE_AIM_ABOVE above y_d
+    T = math.sqrt(2.0 * (d - PULSE_AIM_ABOVE * P.goal_tolerance) / fall)
     t, opened = 0.1, []
     while c.phase == Phase.SLIDE and t < 0.3:
         cmd = c.step(_camera(t, GOAL + d))
@@ -144,3 +158,62 @@ def test_the_pulse_timing_is_learned_from_each_fall():
     run.pulse_length = 0.05
     learn_pulse(ctl, run, 0.0)  # no fall at all: the jaws never let go within T
     assert run.pulse_t0 == pytest.approx(0.05)
+
+
+def test_the_slides_goal_clamp_comes_early_where_pulses_finish():
+    """stepped_approach: the cLQR slide's goal clamp comes early by |y_dot| times the camera
+    sample's age, at most STEPPED_AIM_ABOVE goal tolerances (short of y_d the pulses finish; past
+    it only a re-toss can)."""
+    clamps = {}
+    for stepped in (True, False):
+        c = RegraspController(P, replace_options(PRESETS["regrasp"], stepped_approach=stepped))
+        c.start(GOAL)
+        c.step(_camera(0.05, 0.3))
+        c._run.clamp_correction = 0.0
+        t, y = 0.06, GOAL + 0.01
+        while c.phase == Phase.SLIDE and y > GOAL - 0.005:
+            # a sample 40 ms old of a bar sliding at 5 cm/s: the prediction y - 2 mm
+            c._run.filter.start(t - 0.04, y, -0.05)
+            m = dataclasses.replace(_camera(t, y), object_stamp=t - 0.04)
+            c.step(m)
+            t, y = t + P.control_period, y - 1e-5
+        assert "about to pass the goal" in c.transitions[-1].reason
+        clamps[stepped] = y
+    early = min(STEPPED_AIM_ABOVE * P.goal_tolerance, 0.05 * 0.04)
+    assert clamps[True] - clamps[False] == pytest.approx(early, abs=2e-5)
+
+
+def _moving(v):
+    return dataclasses.replace(_camera(0.06, 0.05), gripper_velocity=v)
+
+
+def _released(options, delay_s):
+    """A controller in RELEASE_BRAKE after a toss, its arm observer fitted to `delay_s`."""
+    c = RegraspController(P, options)
+    c.start(0.25)
+    c.step(_camera(0.05, 0.05))
+    assert c.phase == Phase.IMPULSE
+    run = c._run
+    run.arm.delay_steps = int(round(delay_s / P.control_period))
+    run.t_release, run.separated = 0.05, True
+    c.go(0.05, Phase.RELEASE_BRAKE, "released (test)")
+    return c, run
+
+
+@pytest.mark.parametrize("v", [1.0, 0.3, 0.1])
+def test_after_the_release_a_late_arm_brakes_faster_than_g(v):
+    """separating_brake: the brake settled over a 35 ms arm delay asks for v / 35 ms, slower than
+    g below 0.34 m/s, so the gripper keeps up with the released bar; the separating brake asks for
+    at least SEPARATION_DECEL (within gripper.brake_accel) until the gripper is nearly at rest."""
+    floor = min(P.brake_accel, SEPARATION_DECEL)
+    c, run = _released(PRESETS["regrasp"], 0.035)
+    a = Flight(Phase.RELEASE_BRAKE).command(c, run, _moving(v)).accel
+    assert a <= -floor + 1e-9
+    soft, run = _released(replace_options(PRESETS["regrasp"], separating_brake=False), 0.035)
+    a_soft = Flight(Phase.RELEASE_BRAKE).command(soft, run, _moving(v))
+    assert a_soft.accel == pytest.approx(-min(P.brake_accel, v / 0.035))
+    # nearly at rest the settle law alone: no chatter of a floor around zero speed
+    c, run = _released(PRESETS["regrasp"], 0.035)
+    slow = 0.5 * SEPARATION_BAND
+    a = Flight(Phase.RELEASE_BRAKE).command(c, run, _moving(slow)).accel
+    assert a == pytest.approx(-slow / 0.035)

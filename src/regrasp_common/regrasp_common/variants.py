@@ -80,6 +80,9 @@ class ControllerOptions:
     # A resumed slide is a free-fall pulse of the open jaws timed from the measured distance to
     # y_d, its timing learned pulse by pulse (phases.Slide.pulse), instead of the cLQR again.
     stepped_approach: bool = True
+    # After the release the gripper brakes faster than g until it is nearly at rest (a brake
+    # settled over a late arm's delay is slower than g, and the bar hardly leaves the jaws).
+    separating_brake: bool = True
 
 
 # The paper's algorithm as printed: every switch of the project's controller off.
@@ -110,6 +113,7 @@ _PAPER = ControllerOptions(
     reject_outliers=False,
     measured_hold=False,
     stepped_approach=False,
+    separating_brake=False,
 )
 
 PRESETS: dict[str, ControllerOptions] = {

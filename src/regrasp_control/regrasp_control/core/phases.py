@@ -70,12 +70,20 @@ MAX_RESUMES = 6
 # measured_hold: the hold judges where the clamp left the bar on the median of this many camera
 # samples exposed at least HOLD_SETTLE after the clamp (the jaws' bus latency and lag, the stop):
 # the filter's y over the camera's blind window is the slide model's guess.
-HOLD_SAMPLES = 3
+HOLD_SAMPLES = 5
 HOLD_SETTLE = 0.02
+# separating_brake: after the release the gripper decelerates at least this fast (twice g, within
+# gripper.brake_accel) until its predicted speed is within SEPARATION_BAND of rest.
+SEPARATION_DECEL = 2.0 * G
+SEPARATION_BAND = 0.05
 # stepped_approach: a resumed slide is a free-fall pulse of the open jaws (f_min / nu) whose length
 # T = t0 + sqrt(2 d / a) covers the measured distance d to y_d; t0 (the jaws' opening delay less
 # their closing one, start 0: the first pulse falls short) is learned from each pulse's fall.
-PULSE_MIN_FALL = 2e-4  # m: a smaller fall is no fall (camera noise): t0 at least that pulse's T
+PULSE_MIN_FALL = 2e-4
+PULSE_AIM_ABOVE = 0.25
+# ... and the goal clamp of the cLQR slide comes early by |y_dot| times the camera sample's age, at
+# most this share of supervision.goal_tolerance.
+STEPPED_AIM_ABOVE = 0.5
 
 
 def accept_tolerance(p: ControllerParams, options: ControllerOptions) -> float:
@@ -351,6 +359,14 @@ class Flight(PhaseController):
             ctl.go(m.t, Phase.FREE_FLIGHT, "gripper at rest after braking")
         p = ctl.p
         a = ctl.brake_accel(m.gripper_velocity)
+        if (
+            ctl.options.separating_brake
+            and ctl.phase == Phase.RELEASE_BRAKE
+            and m.gripper_velocity > SEPARATION_BAND
+        ):
+            # the bar leaves the jaws only where the gripper falls behind it: a brake settled over
+            # a late arm's delay decelerates slower than g for most of the stop
+            a = min(a, -min(p.brake_accel, SEPARATION_DECEL))
         if not run.separated:
             # the jaws hold the bar until the arm really brakes: the brake acts (by the fitted
             # delay) and the measured acceleration has turned negative
@@ -462,6 +478,11 @@ class Slide(PhaseController):
         if opts.latency_margin:
             margin = CLAMP_LATENCY_SHARE * max(-y_dot, 0.0) * max(m.t - m.object_stamp, 0.0)
         aim = run.y_goal - run.clamp_correction
+        if opts.stepped_approach:
+            # short above y_d the pulses finish, past it only a re-toss can: the clamp comes early
+            # by what the prediction over the sample's age may be off, within a bound
+            age = max(m.t - m.object_stamp, 0.0)
+            aim += min(STEPPED_AIM_ABOVE * p.goal_tolerance, max(-y_dot, 0.0) * age)
         if opts.goal_clamp and y - ctl.clamp_stop_distance(y_dot) - margin <= aim:
             # The semi-active joint cannot lift the bar back: clamp before it passes below y_d
             # (the cLQR's rest point is off y_d by (g/k1) dm under a mass error).
@@ -499,7 +520,9 @@ class Slide(PhaseController):
         entry = m.t - ctl.time_in_phase(m)
         if entry != run.pulse_start:
             run.pulse_start, run.pulse_from = entry, m.y
-            d = max(m.y - run.y_goal, 0.0)
+            # aimed PULSE_AIM_ABOVE goal tolerances above y_d: a pulse that falls long by the
+            # jaws' bus cycle is still on the goal, one that falls short is followed by another
+            d = max(m.y - run.y_goal - PULSE_AIM_ABOVE * p.goal_tolerance, 0.0)
             run.pulse_length = max(run.pulse_t0, 0.0) + math.sqrt(2.0 * d / fall)
         if ctl.time_in_phase(m) >= run.pulse_length - TIME_SLACK:
             run.pulse_pending = True
