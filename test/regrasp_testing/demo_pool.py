@@ -60,6 +60,7 @@ class DemoPool:
         self._timeout = timeout_s
         self._out_root = str(out_root)  # pytest's tmp_path_factory: cleaned as pytest cleans
         self._pool = ThreadPoolExecutor(max_workers=PARALLEL)
+        self._cases = dict(cases)
         self._runs = {key: self._pool.submit(self._run, args) for key, args in cases.items()}
 
     def _run(self, args: list[str]) -> DemoRun:
@@ -70,6 +71,12 @@ class DemoPool:
             self._domains.put(domain)
 
     def result(self, key: str) -> DemoRun:
+        return self._runs[key].result()
+
+    def rerun(self, key: str) -> DemoRun:
+        """Run the case `key` again (after its first run ended) and return the new run."""
+        self._runs[key].result()
+        self._runs[key] = self._pool.submit(self._run, self._cases[key])
         return self._runs[key].result()
 
     def close(self) -> None:

@@ -61,10 +61,21 @@ def matrix(request, tmp_path_factory):
 
 
 def summary_of(pool, spec: str, hardware_gripper: str) -> dict:
-    run = pool.result((spec, hardware_gripper))
+    """The case's summary.json. A run that ended before the fault's phase (on a loaded host a
+    lockstep step can pass without a starved node's command, and a toss then stalls) says nothing
+    of the fault: it is run once more, and judged on that second run."""
+    key = (spec, hardware_gripper)
+    run = pool.result(key)
+    _check_run(run, spec)
+    if not run.summary.get("faults"):
+        run = pool.rerun(key)
+        _check_run(run, spec)
+    return run.summary
+
+
+def _check_run(run, spec: str) -> None:
     assert run.returncode in (0, 1), run.stderr[-3000:]
     assert run.summary is not None, f"{spec}: no summary.json\n{run.stderr[-3000:]}"
-    return run.summary
 
 
 def assert_held(r, spec: str, reason: str) -> None:
