@@ -82,8 +82,8 @@ SEPARATION_BAND = 0.05
 PULSE_MIN_FALL = 2e-4
 PULSE_AIM_ABOVE = 0.25
 # ... and the goal clamp of the cLQR slide comes early by |y_dot| times the camera sample's age, at
-# most this share of supervision.goal_tolerance.
-STEPPED_AIM_ABOVE = 0.5
+# most this many supervision.goal_tolerance (as MAX_CLAMP_CORRECTION bounds the learned aim).
+STEPPED_AIM_ABOVE = 3.0
 
 
 def accept_tolerance(p: ControllerParams, options: ControllerOptions) -> float:
