@@ -76,6 +76,35 @@ def test_efficiency_is_the_geometric_mean_of_achieved_over_planned():
     assert e.update(0.0, 0.1) == e.value  # nothing planned: nothing learned
 
 
+def test_an_affine_efficiency_learns_the_loss_every_toss_pays():
+    """A late arm loses about the same 40 mm of every toss: from a long toss and a short one the
+    line achieved = e * planned - loss is found, and the next short toss is planned for it; the
+    ratio alone would aim it far short."""
+    e = TossEfficiency(affine=True)
+    e.update(0.125, 0.95 * 0.125 - 0.04)
+    assert e.loss == 0.0  # one toss: a ratio
+    e.update(0.05, 0.95 * 0.05 - 0.04)
+    assert e.value == pytest.approx(0.95) and e.loss == pytest.approx(0.04)
+    rise = planned_rise(0.30, 0.33, e.value, e.loss)
+    assert 0.95 * rise - 0.04 == pytest.approx(0.03)
+    ratio = TossEfficiency()
+    ratio.update(0.125, 0.95 * 0.125 - 0.04)
+    ratio.update(0.05, 0.95 * 0.05 - 0.04)
+    short = planned_rise(0.30, 0.33, ratio.value)
+    assert 0.95 * short - 0.04 < 0.027  # the ratio's toss falls short by a tenth or more
+
+
+def test_an_affine_efficiency_falls_back_to_the_ratio_when_the_line_says_nothing():
+    alike = TossEfficiency(affine=True)
+    alike.update(0.1, 0.06)
+    alike.update(0.102, 0.05)  # planned rises too alike to tell a loss from a ratio
+    assert alike.loss == 0.0
+    gain = TossEfficiency(affine=True)
+    gain.update(0.1, 0.1)
+    gain.update(0.05, 0.06)  # a line with a negative loss: no loss, the ratio
+    assert gain.loss == 0.0 and gain.value == pytest.approx(math.sqrt(1.0 * 1.2))
+
+
 def test_below_reach_is_below_the_goal_by_more_than_the_tolerance():
     assert below_reach(0.197, 0.2, 0.002) and not below_reach(0.199, 0.2, 0.002)
     assert not below_reach(0.3, 0.2, 0.002)

@@ -33,6 +33,6 @@ def test_regrasp_beats_the_paper_on_realistic_parts():
     assert s["regrasp"]["successes"] >= s["paper_fixed"]["successes"] + 2
 
 
-# 12 of 12 with docs/evaluation.md's changes 7-17 (7 of 12 before 14-17, 2 of 12 without the
+# 12 of 12 with docs/evaluation.md's changes 7-18 (7 of 12 before 14-18, 2 of 12 without the
 # late-arm changes 7-10): one of slack below that.
 HEADLINE_MIN = 11

@@ -83,6 +83,10 @@ class ControllerOptions:
     # After the release the gripper brakes faster than g until it is nearly at rest (a brake
     # settled over a late arm's delay is slower than g, and the bar hardly leaves the jaws).
     separating_brake: bool = True
+    # The tosses' learned efficiency is a line, achieved = e * planned - loss, once two tosses of
+    # different sizes tell the loss (core/toss_plan.TossEfficiency), and the bar-end cap bounds
+    # the expected catch rather than the energy's aim.
+    learn_toss_loss: bool = True
 
 
 # The paper's algorithm as printed: every switch of the project's controller off.
@@ -114,6 +118,7 @@ _PAPER = ControllerOptions(
     measured_hold=False,
     stepped_approach=False,
     separating_brake=False,
+    learn_toss_loss=False,
 )
 
 PRESETS: dict[str, ControllerOptions] = {

@@ -611,8 +611,15 @@ class RegraspController:
         """Start the next toss of run.plan from y = m.y (the bar held at rest in the jaws)."""
         p = self.p
         target = run.plan[0]
-        aim = m.y + planned_rise(m.y, target, run.efficiency.value)
-        aim = min(aim, p.length - p.end_margin)
+        eff = run.efficiency
+        eff.affine = self.options.learn_toss_loss
+        aim = m.y + planned_rise(m.y, target, eff.value, eff.loss)
+        top = p.length - p.end_margin
+        if eff.loss > 0.0:
+            # the cap is on where the toss is expected to be caught, not on the energy's aim
+            aim = min(aim, m.y + (top - m.y + eff.loss) / eff.value)
+        else:
+            aim = min(aim, top)
         run.toss_target, run.toss_aim = target, aim
         run.t_toss = m.t
         run.rest_since, run.rest_y, run.integral = math.nan, math.nan, 0.0

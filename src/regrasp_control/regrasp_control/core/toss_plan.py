@@ -33,6 +33,8 @@ MIN_EFFICIENCY = 0.3
 MAX_EFFICIENCY = 2.0
 # An intermediate toss whose rise would be below this is merged into its neighbours (m).
 MIN_TOSS_RISE = 0.002
+# TossEfficiency.affine: the planned rises must differ by this much (m) for a line through them.
+AFFINE_MIN_SPREAD = 0.01
 
 
 def rise_per_v2(mass: float, f_min: float, brake_accel: float) -> float:
@@ -136,10 +138,11 @@ def plan_tosses(
     return TossPlan(y_start, catches, why)
 
 
-def planned_rise(y_start: float, y_catch: float, efficiency: float) -> float:
-    """The rise a toss is aimed at so that, at the learned efficiency, it reaches y_catch."""
+def planned_rise(y_start: float, y_catch: float, efficiency: float, loss: float = 0.0) -> float:
+    """The rise a toss is aimed at so that, at the learned efficiency and loss, it reaches y_catch:
+    (y_catch - y_start + loss) / efficiency."""
     eff = min(MAX_EFFICIENCY, max(MIN_EFFICIENCY, efficiency))
-    return max(0.0, y_catch - y_start) / eff
+    return max(0.0, y_catch - y_start + max(loss, 0.0)) / eff
 
 
 @dataclass
@@ -176,20 +179,46 @@ class TossRecord:
 
 @dataclass
 class TossEfficiency:
-    """Achieved / planned rise over the tosses so far (a running geometric mean, bounded)."""
+    """Achieved / planned rise over the tosses so far (a running geometric mean, bounded).
+
+    With `affine` and two tosses of different planned rises, achieved = value * planned - loss
+    instead (a least-squares line, loss >= 0): a late arm loses about the same few centimetres of
+    every toss while its brake ramps up, which a ratio alone charges to the short tosses in full.
+    """
 
     value: float = 1.0
     samples: int = 0
     history: list[float] = field(default_factory=list)
+    affine: bool = False
+    loss: float = 0.0  # m
+    pairs: list[tuple[float, float]] = field(default_factory=list)
 
     def update(self, planned: float, achieved: float) -> float:
         if planned > MIN_TOSS_RISE and math.isfinite(achieved):
             r = min(MAX_EFFICIENCY, max(MIN_EFFICIENCY, achieved / planned))
             self.history.append(r)
+            self.pairs.append((planned, achieved))
             self.samples += 1
             # geometric mean: a toss that went 0.5 and one that went 2.0 cancel
             self.value = math.exp(sum(math.log(x) for x in self.history) / len(self.history))
+            self.loss = 0.0
+            if self.affine:
+                self._fit_line()
         return self.value
+
+    def _fit_line(self) -> None:
+        n = len(self.pairs)
+        if n < 2:
+            return
+        mp = sum(p for p, _ in self.pairs) / n
+        ma = sum(a for _, a in self.pairs) / n
+        spp = sum((p - mp) ** 2 for p, _ in self.pairs)
+        if spp < (AFFINE_MIN_SPREAD**2) / 2.0:
+            return  # planned rises too alike to tell a loss from a ratio
+        e = sum((p - mp) * (a - ma) for p, a in self.pairs) / spp
+        loss = e * mp - ma
+        if MIN_EFFICIENCY <= e <= MAX_EFFICIENCY and loss > 0.0:
+            self.value, self.loss = e, loss
 
 
 def below_reach(y: float, y_goal: float, tolerance: float) -> bool:
