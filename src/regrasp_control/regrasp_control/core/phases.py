@@ -20,6 +20,7 @@ from __future__ import annotations
 import abc
 import dataclasses
 import math
+import statistics
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -516,7 +517,7 @@ class Slide(PhaseController):
         no model of the sliding friction or of the camera's blind window decides where it stops."""
         p = ctl.p
         f_n = p.f_min / p.nu
-        fall = G - (p.nu / p.mass) * f_n
+        fall = pulse_fall(p)
         entry = m.t - ctl.time_in_phase(m)
         if entry != run.pulse_start:
             run.pulse_start, run.pulse_from = entry, m.y
@@ -678,18 +679,20 @@ class Hold(PhaseController):
             run.hold_last = stamp
         if len(run.hold_samples) < HOLD_SAMPLES:
             return None
-        ys = sorted(run.hold_samples)
-        n = len(ys)
-        return ys[n // 2] if n % 2 else 0.5 * (ys[n // 2 - 1] + ys[n // 2])
+        return statistics.median(run.hold_samples)
+
+
+def pulse_fall(p: ControllerParams) -> float:
+    """The nominal fall of the bar in the open jaws of a pulse (f_N = f_min / nu), m/s^2."""
+    return G - p.f_min / p.mass
 
 
 def learn_pulse(ctl: Switcher, run: Run, fell: float) -> None:
     """stepped_approach: the pulse of length T let the bar fall `fell` (measured at rest before
     and after): t0 = T - sqrt(2 fell / a) for the next pulse; a pulse too short to move the bar
     says t0 >= T."""
-    p = ctl.p
     T = run.pulse_length
-    fall = G - (p.nu / p.mass) * p.f_min / p.nu
+    fall = pulse_fall(ctl.p)
     if fell > PULSE_MIN_FALL:  # t0 the mean of the pulses' (jaw hysteresis, friction ripple)
         run.pulse_fits += 1
         run.pulse_t0 += (T - math.sqrt(2.0 * fell / fall) - run.pulse_t0) / run.pulse_fits
@@ -734,5 +737,6 @@ __all__ = [
     "Hold",
     "phase_controllers",
     "accept_tolerance",
+    "pulse_fall",
     "GRIPPER_REST_SPEED",
 ]

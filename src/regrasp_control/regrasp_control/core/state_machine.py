@@ -507,6 +507,7 @@ class RegraspController:
             return self.safe_hold_command(m)
         self._pending = None
         run = self._run = Run(y_goal=y_goal, offset=offset, t_start=m.t, y_start=m.y)
+        run.efficiency.affine = self.options.learn_toss_loss
         p = self.p
         run.slide_est = SlideEstimator(p.object_state_noise, p.nu / p.mass)
         run.slip_est = SlipOnsetEstimator()
@@ -612,7 +613,6 @@ class RegraspController:
         p = self.p
         target = run.plan[0]
         eff = run.efficiency
-        eff.affine = self.options.learn_toss_loss
         aim = m.y + planned_rise(m.y, target, eff.value, eff.loss)
         top = p.length - p.end_margin
         if eff.loss > 0.0:
