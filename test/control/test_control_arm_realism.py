@@ -8,6 +8,7 @@ import types
 from pathlib import Path
 
 import pytest
+from regrasp_testing.measurements import meas
 
 from regrasp_common.arm_profiles import ArmResponse, profile
 from regrasp_common.config import load_config
@@ -17,7 +18,6 @@ from regrasp_control.core.phases import MAX_CLAMP_CORRECTION, Flight, Run, learn
 from regrasp_control.core.runner import run_regrasp
 from regrasp_control.core.state_machine import (
     ControllerParams,
-    Measurement,
     Phase,
     RegraspController,
 )
@@ -78,10 +78,10 @@ def test_a_bar_sliding_towards_its_top_end_in_flight_is_caught_before_it_leaves(
     for top_end in (True, False):
         c = RegraspController(P_REAL, replace_options(PRESETS["regrasp"], catch_at_top_end=top_end))
         c.start(0.2)
-        c.step(_meas(0.0, y=0.03))  # the toss starts
+        c.step(meas(0.0, y=0.03))  # the toss starts
         run = c._run
         run.t_release = 0.0  # released: in flight, the catch not armed (the bar never rose)
-        m = _meas(0.1, y=0.012, y_dot=-0.3)
+        m = meas(0.1, y=0.012, y_dot=-0.3)
         caught = Flight.catch_check(c, run, m)
         if top_end:
             assert caught is not None and c.phase == Phase.CATCH
@@ -92,21 +92,9 @@ def test_a_bar_sliding_towards_its_top_end_in_flight_is_caught_before_it_leaves(
     # far from the end the same fall is left to the apex rule
     c = RegraspController(P_REAL, "regrasp")
     c.start(0.2)
-    c.step(_meas(0.0, y=0.2))
+    c.step(meas(0.0, y=0.2))
     c._run.t_release = 0.0
-    assert Flight.catch_check(c, c._run, _meas(0.1, y=0.15, y_dot=-0.3)) is None
-
-
-def _meas(t, y=0.05, y_dot=0.0, v_w=0.0):
-    return Measurement(
-        t=t,
-        gripper_height=0.0,
-        gripper_velocity=v_w,
-        y=y,
-        y_dot=y_dot,
-        object_stamp=t,
-        object_valid=True,
-    )
+    assert Flight.catch_check(c, c._run, meas(0.1, y=0.15, y_dot=-0.3)) is None
 
 
 def _toss_on_a_late_arm(options, t_goal=0.005, duration=0.3):
@@ -121,7 +109,7 @@ def _toss_on_a_late_arm(options, t_goal=0.005, duration=0.3):
         t = k * dt
         if k == int(round(t_goal / dt)):
             c.start(0.2)
-        cmd = c.step(_meas(t, y=0.05, v_w=v))
+        cmd = c.step(meas(t, y=0.05, v_w=v))
         v += arm.step(t, cmd.accel, v, dt) * dt
         v_max = max(v_max, v)
     return c, v_max
@@ -146,7 +134,7 @@ def test_an_arm_that_does_not_move_under_the_impulse_aborts_into_the_hold():
     dt = P_REAL.control_period
     t = 0.0
     while c.phase not in (Phase.ABORT, Phase.DONE) and t <= P_REAL.max_toss_time + 0.1:
-        cmd = c.step(_meas(t, v_w=0.0))
+        cmd = c.step(meas(t, v_w=0.0))
         t += dt
     assert c.phase == Phase.ABORT and "did not rise under the impulse" in c.outcome.reason
     assert cmd.normal_force >= P_REAL.mass * 9.81 / P_REAL.mu
@@ -157,12 +145,12 @@ def test_each_toss_fits_the_arm_again():
     a clamp that passed the goal starts one, so the brake acts on the predicted speed."""
     c = RegraspController(P_REAL, "regrasp")
     c.start(0.1)
-    c.step(_meas(0.0, y=0.3))
+    c.step(meas(0.0, y=0.3))
     assert c.phase == Phase.SLIDE and not c._run.arm.fitting
     t, dt = 0.0, P_REAL.control_period
     while c.phase != Phase.IMPULSE and t < 1.0:
         t += dt
-        c.step(_meas(t, y=0.09))  # the bar already 10 mm below the goal: clamp, then re-toss
+        c.step(meas(t, y=0.09))  # the bar already 10 mm below the goal: clamp, then re-toss
     assert c.phase == Phase.IMPULSE and "re-toss" in c.transitions[-1].reason
     assert c._run.arm.fitting
 

@@ -8,6 +8,7 @@ import types
 from pathlib import Path
 
 import pytest
+from regrasp_testing.measurements import meas
 
 from regrasp_common.config import load_config
 from regrasp_common.variants import PRESETS, replace_options
@@ -26,7 +27,6 @@ from regrasp_control.core.phases import (
 )
 from regrasp_control.core.state_machine import (
     ControllerParams,
-    Measurement,
     Phase,
     RegraspController,
 )
@@ -39,16 +39,7 @@ RATE, LATENCY = 60.0, 0.03
 
 def _camera(t, y):
     """The newest frame a 60 Hz camera 30 ms late has delivered at t: (stamp, y)."""
-    stamp = math.floor((t - LATENCY) * RATE) / RATE
-    return Measurement(
-        t=t,
-        gripper_height=0.0,
-        gripper_velocity=0.0,
-        y=y,
-        y_dot=0.0,
-        object_stamp=stamp,
-        object_valid=True,
-    )
+    return meas(t, y, stamp=math.floor((t - LATENCY) * RATE) / RATE)
 
 
 def _held(options, y_filter):

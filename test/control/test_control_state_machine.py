@@ -5,12 +5,12 @@ import math
 import os
 
 import pytest
+from regrasp_testing.measurements import meas
 
 from regrasp_common.config import load_config
 from regrasp_control.core.friction import G
 from regrasp_control.core.state_machine import (
     ControllerParams,
-    Measurement,
     Phase,
     RegraspController,
     controller_options,
@@ -21,18 +21,6 @@ CONFIG_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."
 CFG = load_config(os.path.join(CONFIG_DIR, "sim_paper.yaml"))
 P = ControllerParams.from_config(CFG)
 DT = P.control_period
-
-
-def meas(t, y=0.05, y_dot=0.0, stamp=None, valid=True, v_w=0.0):
-    return Measurement(
-        t=t,
-        gripper_height=0.0,
-        gripper_velocity=v_w,
-        y=y,
-        y_dot=y_dot,
-        object_stamp=t if stamp is None else stamp,
-        object_valid=valid,
-    )
 
 
 def started(goal=0.2, y=0.05):
