@@ -82,3 +82,23 @@ def test_a_file_as_out_is_refused(tmp_path, capsys):
     f.write_text("x")
     code, err = _run(["demo", "--out", str(f)], capsys)
     assert code == 2 and "not a directory" in err and f.read_text() == "x"
+
+
+def test_a_graph_that_never_comes_up_still_writes_its_summary(tmp_path, capsys, monkeypatch):
+    # A host too busy to bring the graph up (the recorder never sees its topics): no regrasp
+    # starts; the demo says why in summary.json and exits 1, no traceback.
+    import json
+
+    from regrasp_bringup import session
+
+    def never_up(*args, **kwargs):
+        raise RuntimeError("the recorder did not find the topics ['gripper_state'] within 20.0 s")
+
+    monkeypatch.setattr(session, "RegraspSession", never_up)
+    out = tmp_path / "demo"
+    code = main(["demo", "--no-record", "--out", str(out)])
+    captured = capsys.readouterr()
+    assert code == 1 and "Traceback" not in captured.err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["success"] is False and "did not find the topics" in s["reason"]
+    assert s["dropped"] is None and s["phases"] == []

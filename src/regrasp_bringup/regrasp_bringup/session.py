@@ -233,7 +233,11 @@ class RegraspSession:
         if self.recorder is not None:
             if wait_topics is None:
                 wait_topics = RECORDED_LOOP_TOPICS if nodes is None else ()
-            self._wait_for_recorder(wait_topics)
+            try:
+                self._wait_for_recorder(wait_topics)
+            except BaseException:
+                self.close()  # a graph that did not come up: nothing of ours stays in the domain
+                raise
 
     def _wait_for_recorder(self, wait_topics, timeout_s: float = 20.0) -> None:
         """Before anything moves, the recorder subscribes to every topic of the graph's loop, so the

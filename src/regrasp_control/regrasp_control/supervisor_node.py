@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -239,9 +239,10 @@ class SupervisorNode(Node):
 
     def _measurement(self, msg: GripperState) -> Measurement:
         t = stamp_seconds(msg.header.stamp)
+        age = now_seconds(self) - t
         o = self.object_state
         if o is None:
-            return blind_measurement(t, msg.height, msg.velocity)
+            return replace(blind_measurement(t, msg.height, msg.velocity), age=age)
         return Measurement(
             t=t,
             gripper_height=msg.height,
@@ -250,6 +251,7 @@ class SupervisorNode(Node):
             y_dot=o.y_dot,
             object_stamp=stamp_seconds(o.header.stamp),
             object_valid=o.valid,
+            age=age,
         )
 
     def on_gripper_state(self, msg: GripperState) -> None:
@@ -272,10 +274,11 @@ class SupervisorNode(Node):
                 y_dot=m.y_dot,
                 object_stamp=m.object_stamp,
                 object_valid=m.object_valid,
+                age=m.age,
             )
             if not self.controller.active:  # before the arm controller is ready: just hold
                 self._publish(
-                    self.controller.safe_hold_command(None, msg.reason or "gripper state invalid"),
+                    self.controller.terminal_hold(None, msg.reason or "gripper state invalid"),
                     msg.header.stamp,
                     m,
                 )
@@ -283,7 +286,7 @@ class SupervisorNode(Node):
         # Silence is measured from the stamp (the measurement's time), not from when it arrived: in
         # lockstep the clock can be taken ahead of the message that belongs to the same period.
         self.silence.heard(m.t)
-        age = now_seconds(self) - m.t
+        age = m.age
         if age > self.gripper_state_timeout and self.controller.active:
             # It came, but too late to act on: the graph does not keep its deadlines (on a wall
             # clock: the host cannot keep up). Acting on it would steer by an old state.
@@ -340,7 +343,7 @@ class SupervisorNode(Node):
                 force = float(self.last_command.normal_force)
                 at = self._last_force_stamp or stamp
                 if self.controller.abort_pending or self.controller.phase == Phase.ABORT:
-                    hold = float(self.controller.safe_hold_command(None).normal_force)
+                    hold = float(self.controller.terminal_hold(None).normal_force)
                     if hold > force:
                         force, at = hold, stamp
                 self.force_pub.publish(
@@ -365,7 +368,7 @@ class SupervisorNode(Node):
             self.controller.step(blind_measurement(self._last_step_t(), 0.0, 0.0))
             self._update_goal(None)
         # The arm cannot be reached; the jaws can: keep the bar clamped, and say so.
-        cmd = self.controller.safe_hold_command(
+        cmd = self.controller.terminal_hold(
             None, self.controller.reason if self.controller.phase == Phase.ABORT else reason
         )
         blind = blind_measurement(now_seconds(self), math.nan, math.nan)

@@ -352,40 +352,46 @@ def run(args) -> int:
         why = set_nice(args.nice) or set_rt_priority(max(prio - 1, 0))
         if why:
             print(f"regrasp demo: warning: {why}", file=sys.stderr)
+    result, failure, session = None, "", None
     try:
-        session = RegraspSession(
-            config,
-            arm=arm,
-            overrides=overrides,
-            executor=executor,
-            record_dir=bag_dir,
-            hardware_gripper=args.hardware_gripper,
-            tolerance_m=cfg.supervision.goal_tolerance,
-            inject=args.injection,
-            namespace=args.namespace,
-            real_time=real_time,
-            nodes=() if real_time else None,
-            wait_topics=RECORDED_LOOP_TOPICS if real_time else None,
-        )
         try:
+            session = RegraspSession(
+                config,
+                arm=arm,
+                overrides=overrides,
+                executor=executor,
+                record_dir=bag_dir,
+                hardware_gripper=args.hardware_gripper,
+                tolerance_m=cfg.supervision.goal_tolerance,
+                inject=args.injection,
+                namespace=args.namespace,
+                real_time=real_time,
+                nodes=() if real_time else None,
+                wait_topics=RECORDED_LOOP_TOPICS if real_time else None,
+            )
             result = session.regrasp(y0, yd, timeout_s=args.timeout)
         except (TimeoutError, RuntimeError) as exc:
-            result = None
+            # Also a graph that never came up (a host too busy to start it): no regrasp began, the
+            # jaws kept the bar as they start, clamped; the summary says why.
             failure = str(exc)
         finally:
-            session.close()
+            if session is not None:
+                session.close()
     finally:
         if launcher is not None:
             node_codes = launcher.stop()
         if prio > 0 or args.nice != 0:
             _normal_priority()
 
-    summary = write_report(
-        bag_dir,
-        out,
-        tolerance_m=cfg.supervision.goal_tolerance,
-        control_period_s=1.0 / cfg.loop.control_rate,
-    )
+    if bag_dir.exists():
+        summary = write_report(
+            bag_dir,
+            out,
+            tolerance_m=cfg.supervision.goal_tolerance,
+            control_period_s=1.0 / cfg.loop.control_rate,
+        )
+    else:  # the graph never came up far enough to record: nothing observed the bar
+        summary = {"bag": None, "timing": {}, "phases": [], "dropped": None}
     frames = write_frame_strip(bag_dir, summary.get("phases", []), out / "frames.png")
     summary.update(
         {

@@ -45,6 +45,7 @@ class Measurement:
     y_dot: float  # m/s
     object_stamp: float  # stamp of the image (y, y_dot) come from, s
     object_valid: bool = True
+    age: float = 0.0  # how old the gripper state was when it reached the controller, s
 
 
 def blind_measurement(t: float, gripper_height: float, gripper_velocity: float) -> Measurement:

@@ -20,6 +20,7 @@ switches in regrasp_common.variants, its model of the world in core.controller_p
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import math
 
@@ -84,6 +85,17 @@ from regrasp_control.core.toss_plan import (
 # answers one period late (it does: command -> joint drive -> encoder), and its limit cycle shakes
 # the bar loose in the jaws; five periods are stable for up to two periods of delay.
 BRAKE_SETTLE_PERIODS = 5.0
+# On a late loop (a host that cannot keep up) the brake sees the gripper's speed late and its
+# command acts late: a = -v(t - tau) / settle is stable only for settle > 2 tau / pi. The loop's
+# delay tau is taken as twice the measurements' age on arrival (in and out), held at its peak and
+# forgotten at LOOP_AGE_FORGET s per s; the brake settles no faster than BRAKE_DELAY_FACTOR x age.
+# Without it a hold with 0.1 s of delay limit-cycles at the braking limit and shakes the bar out.
+BRAKE_DELAY_FACTOR = 4.0
+LOOP_AGE_FORGET = 0.2
+MAX_LOOP_AGE = 0.5  # s: an older stamp is a clock jump, not a delay to brake for
+# The terminal hold's clamp covers every acceleration commanded within the loop's round trip (the
+# arm may still be realising it while the jaws already get the hold's force), kept this long, s.
+ACCEL_MEMORY_S = 1.0
 
 
 class RegraspController:
@@ -171,6 +183,8 @@ class RegraspController:
         # Least clamp of the safe hold: raised to the catch force when a fault ends a toss with the
         # bar in flight (it may be sliding fast: the harder clamp stops it within a few cm).
         self._hold_floor = 0.0
+        self._loop_age = 0.0  # peak-held age of the measurements on arrival, s
+        self._accels: collections.deque[tuple[float, float]] = collections.deque()  # (t, a sent)
 
     def check_goal(self, y_goal: float, offset: float | None = None) -> str:
         """Why this goal cannot be accepted (empty when it can): regrasp_common.goal's rule."""
@@ -228,11 +242,33 @@ class RegraspController:
     def brake_accel(self, v_w: float) -> float:
         """Deceleration to rest within the braking limit, then a first-order settle to zero
         speed."""
-        settle = BRAKE_SETTLE_PERIODS * self.p.control_period
+        settle = max(
+            BRAKE_SETTLE_PERIODS * self.p.control_period, BRAKE_DELAY_FACTOR * self._loop_age
+        )
         run = self._run
         if run is not None and run.arm is not None:
             settle = max(settle, run.arm.delay)  # a late arm: settle no faster than it answers
         return -math.copysign(min(self.p.brake_accel, abs(v_w) / settle), v_w)
+
+    def _round_trip(self) -> float:
+        """How long a command sent now may still be acting, s: the loop's delay both ways, the
+        arm's fitted delay, the brake's settle periods."""
+        run = self._run
+        arm = run.arm.delay if run is not None and run.arm is not None else 0.0
+        return 2.0 * self._loop_age + arm + BRAKE_SETTLE_PERIODS * self.p.control_period
+
+    def terminal_hold(self, m: Measurement | None = None, reason: str = "") -> Command:
+        """The hold of IDLE, DONE, ABORT and of a fault: the safe hold, its clamp good also for
+        every acceleration commanded within the loop's round trip. On a late loop the accelerations
+        and the forces reach the arm and the jaws late apart: a clamp for the brake alone while the
+        arm still realises the toss lets the bar slip."""
+        now = m.t if m is not None and math.isfinite(m.t) else self._last_t
+        since = now - self._round_trip()
+        recent = (a for t, a in self._accels if t >= since)
+        worst = max(recent, key=lambda a: abs(a + G), default=0.0)
+        p = self.p
+        floor = clamp_force(p.mass, worst, p.mu, max(p.hold_safety_factor, 1.0))
+        return self.safe_hold_command(m, reason, floor=floor)
 
     def command(
         self,
@@ -300,6 +336,17 @@ class RegraspController:
 
     # ---- the step --------------------------------------------------------------------------------
     def step(self, m: Measurement) -> Command:
+        if math.isfinite(m.age):
+            forget = LOOP_AGE_FORGET * self.p.control_period
+            self._loop_age = max(min(m.age, MAX_LOOP_AGE), self._loop_age - forget, 0.0)
+        cmd = self._step(m)
+        if math.isfinite(m.t) and math.isfinite(cmd.accel):
+            self._accels.append((m.t, cmd.accel))
+            while self._accels and self._accels[0][0] < m.t - ACCEL_MEMORY_S:
+                self._accels.popleft()
+        return cmd
+
+    def _step(self, m: Measurement) -> Command:
         fault = self._input_fault(m)
         if (
             fault
@@ -314,7 +361,7 @@ class RegraspController:
             if math.isfinite(m.y) and math.isfinite(m.y_dot):
                 self._last_valid_stamp = max(self._last_valid_stamp, m.object_stamp)
         if fault:
-            return self.safe_hold_command(m)
+            return self.terminal_hold(m)
         self._last_m = m
         run = self._run
         if run is not None and run.arm is not None:
@@ -345,11 +392,11 @@ class RegraspController:
         if self._abort_request is not None and self._phase not in TERMINAL:
             self.finish(m.t, Phase.ABORT, self._abort_request)
         if self._phase in TERMINAL:
-            return self.safe_hold_command(m)
+            return self.terminal_hold(m)
         if self._pending is not None:
             return self._begin(m)
         if self._run is None:
-            return self.safe_hold_command(m)  # IDLE: hold the bar, keep the arm at rest
+            return self.terminal_hold(m)  # IDLE: hold the bar, keep the arm at rest
         run = self._run
         stale = m.t - self._last_valid_stamp
         if stale > self.p.tracking_timeout:
@@ -504,7 +551,7 @@ class RegraspController:
                 self._pending = None
                 self._run = Run(y_goal=y_goal, offset=offset, t_start=m.t)
                 self.finish(m.t, Phase.ABORT, "no valid object state to start from")
-            return self.safe_hold_command(m)
+            return self.terminal_hold(m)
         self._pending = None
         run = self._run = Run(y_goal=y_goal, offset=offset, t_start=m.t, y_start=m.y)
         run.efficiency.affine = self.options.learn_toss_loss
@@ -723,7 +770,7 @@ class RegraspController:
     def abort_now(self, m: Measurement, reason: str) -> Command:
         """End the regrasp in ABORT now: the safe hold."""
         self.finish(m.t, Phase.ABORT, reason)
-        return self.safe_hold_command(m)
+        return self.terminal_hold(m)
 
     # the names the fast mode's handlers (core.fast_phases) call
     def _go(self, t: float, target: Phase, reason: str) -> None:
