@@ -19,6 +19,7 @@ from regrasp_control.core.phases import (
     PULSE_AIM_ABOVE,
     SEPARATION_BAND,
     SEPARATION_DECEL,
+    SLIDE_AIM_ABOVE,
     STEPPED_AIM_ABOVE,
     Flight,
     Hold,
@@ -153,8 +154,8 @@ def test_the_pulse_timing_is_learned_from_each_fall():
 
 def test_the_slides_goal_clamp_comes_early_where_pulses_finish():
     """stepped_approach: the cLQR slide's goal clamp comes early by |y_dot| times the camera
-    sample's age, at most STEPPED_AIM_ABOVE goal tolerances (short of y_d the pulses finish; past
-    it only a re-toss can)."""
+    sample's age, at most STEPPED_AIM_ABOVE goal tolerances, and SLIDE_AIM_ABOVE tolerances more
+    (short of y_d the pulses finish; past it only a re-toss can)."""
     clamps = {}
     for stepped in (True, False):
         c = RegraspController(P, replace_options(PRESETS["regrasp"], stepped_approach=stepped))
@@ -171,6 +172,7 @@ def test_the_slides_goal_clamp_comes_early_where_pulses_finish():
         assert "about to pass the goal" in c.transitions[-1].reason
         clamps[stepped] = y
     early = min(STEPPED_AIM_ABOVE * P.goal_tolerance, 0.05 * 0.04)
+    early += SLIDE_AIM_ABOVE * P.goal_tolerance
     assert clamps[True] - clamps[False] == pytest.approx(early, abs=2e-5)
 
 

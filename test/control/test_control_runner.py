@@ -56,17 +56,18 @@ def test_regrasp_variant_on_reference_config():
     assert r.min_normal_force >= 0.0 and r.friction_max_positive_work <= 0.0
     assert r.max_gripper_rise < 0.8  # the demo's toss stays within the arm's reach
     names = [p["phase"] for p in r.phases]
-    assert names == [
+    assert names[:6] == [
         "IDLE",
         "IMPULSE",
         "ENERGY_PUMPING",
         "RELEASE_BRAKE",
         "FREE_FLIGHT",
         "CATCH",
-        "SLIDE",
-        "HOLD",
-        "DONE",
     ]
+    # the cLQR slide and its hold, then at most a pulse or two of the stepped approach from above
+    slide = names[6:-1]
+    assert slide[:2] == ["SLIDE", "HOLD"] and slide == ["SLIDE", "HOLD"] * (len(slide) // 2)
+    assert len(slide) <= 6 and names[-1] == "DONE"
     assert all(p["end"] >= p["start"] for p in r.phases)
 
 

@@ -80,11 +80,18 @@ SEPARATION_BAND = 0.05
 # stepped_approach: a resumed slide is a free-fall pulse of the open jaws (f_min / nu) whose length
 # T = t0 + sqrt(2 d / a) covers the measured distance d to y_d; t0 (the jaws' opening delay less
 # their closing one, start 0: the first pulse falls short) is learned from each pulse's fall.
+# A pulse aims this many supervision.goal_tolerance above y_d: its fall varies by about as much
+# (the jaws' bus and lag on both edges, the hold's measured start), and short is finished by the
+# next pulse while past is final (0.25: 84.5 % within 1 mm on 1000 draws, 0.4 with the slide's aim
+# below: 90.4 %; 0.3 and 0.5 did worse on 300).
 PULSE_MIN_FALL = 2e-4
-PULSE_AIM_ABOVE = 0.25
+PULSE_AIM_ABOVE = 0.4
 # ... and the goal clamp of the cLQR slide comes early by |y_dot| times the camera sample's age, at
-# most this many supervision.goal_tolerance (as MAX_CLAMP_CORRECTION bounds the learned aim).
+# most this many supervision.goal_tolerance (as MAX_CLAMP_CORRECTION bounds the learned aim),
 STEPPED_AIM_ABOVE = 3.0
+# ... and aims this many tolerances above y_d: the clamp's stop scatters by about a millimetre
+# (late jaws, the filter's y), and a stop short is the pulses' to finish (0.5, 1, 1.5, 2: 1 best).
+SLIDE_AIM_ABOVE = 1.0
 
 
 def accept_tolerance(p: ControllerParams, options: ControllerOptions) -> float:
@@ -484,6 +491,7 @@ class Slide(PhaseController):
             # by what the prediction over the sample's age may be off, within a bound
             age = max(m.t - m.object_stamp, 0.0)
             aim += min(STEPPED_AIM_ABOVE * p.goal_tolerance, max(-y_dot, 0.0) * age)
+            aim += SLIDE_AIM_ABOVE * p.goal_tolerance
         if opts.goal_clamp and y - ctl.clamp_stop_distance(y_dot) - margin <= aim:
             # The semi-active joint cannot lift the bar back: clamp before it passes below y_d
             # (the cLQR's rest point is off y_d by (g/k1) dm under a mass error).
