@@ -38,6 +38,9 @@
       max_accel: 30.0               # the arm profile's nominal limit (realism.arm_profile)
       brake_accel: 30.0
       hold_safety_factor: 2.0
+      # the MX-106 jaws told to open: 4 ms of packet latency, up to a 4 ms bus cycle, then the
+      # current loop's 3 ms lag until the force is below the slip (what the controller is told)
+      jaw_delay: 0.016
     loop:
       control_rate: 1000.0
       object_state_rate: 60.0       # the camera's rate (plant.camera_rate)

@@ -210,3 +210,27 @@ def test_after_the_release_a_late_arm_brakes_faster_than_g(v):
     slow = 0.5 * SEPARATION_BAND
     a = Flight(Phase.RELEASE_BRAKE).command(c, run, _moving(slow)).accel
     assert a == pytest.approx(-slow / 0.035)
+
+
+@pytest.mark.parametrize("jaw_delay", [0.0, 0.016])
+def test_the_filter_lets_the_released_bar_go_after_the_jaws_delay(jaw_delay):
+    """gripper.jaw_delay: told to open, the jaws hold the bar for their delay; the state filter
+    keeps it at rest that long, then lets it rise in them as the gripper brakes (a filter that let
+    it go at once ran 13 mm ahead of the bar in 50 ms and caught tosses early)."""
+    params = dataclasses.replace(P, jaw_delay=jaw_delay)
+    c = RegraspController(params, PRESETS["regrasp"])
+    c.start(0.25)
+    c.step(_camera(0.05, 0.05))
+    run = c._run
+    run.arm.delay_steps = 0
+    run.t_release, run.separated = 0.05, True
+    c.go(0.05, Phase.RELEASE_BRAKE, "released (test)")
+    speeds = {}
+    t = 0.05
+    while t < 0.05 + jaw_delay + 0.006:
+        c.step(dataclasses.replace(_camera(t, 0.05), gripper_velocity=1.0))
+        speeds[round(t - 0.05, 3)] = run.filter.estimate(t)[1]
+        t += P.control_period
+    held = [v for dt, v in speeds.items() if dt < jaw_delay - 1e-9]
+    assert all(v == 0.0 for v in held)
+    assert speeds[max(speeds)] > 0.0  # released: the braking gripper leaves it rising in the jaws

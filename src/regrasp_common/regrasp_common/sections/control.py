@@ -183,6 +183,15 @@ class Gripper:
         hi=20.0,
         default=2.0,
     )
+    jaw_delay: float = spec(
+        "Nominal time from a force command to that force at the pads (bus, current loop): the "
+        "state filter lets a released bar go this much after the jaws were told to open, the "
+        "fast mode's catch and brake lead by it",
+        unit="s",
+        lo=0.0,
+        hi=0.2,
+        default=0.0,
+    )
     max_speed: float = spec(
         "Largest vertical speed of the gripper the arm can give (nominal): the toss plan "
         "keeps every release below recovery.speed_margin of it and splits longer rises "
@@ -500,13 +509,6 @@ class Fast:
         lo=0.05,
         hi=0.99,
         default=0.85,
-    )
-    jaw_close_time: float = spec(
-        "Time from a force command to the force at the pads: the catch and the brake lead by it",
-        unit="s",
-        lo=0.0,
-        hi=0.2,
-        default=0.0,
     )
     mass_uncertainty: float = spec(
         "Relative bound on the bar's mass the fast mode plans for (lambda, the brake)",

@@ -43,6 +43,7 @@ class ControllerParams:
     max_accel: float
     brake_accel: float
     hold_safety_factor: float
+    jaw_delay: float
     control_period: float
     object_period: float
     tracking_timeout: float
@@ -101,6 +102,7 @@ class ControllerParams:
             max_accel=g.max_accel,
             brake_accel=g.brake_accel,
             hold_safety_factor=g.hold_safety_factor,
+            jaw_delay=g.jaw_delay,
             control_period=1.0 / lp.control_rate,
             object_period=1.0 / lp.object_state_rate,
             tracking_timeout=tracking_limit(lp, s),
@@ -164,7 +166,7 @@ def fast_settings(cfg) -> FastSettings:
         flight_force=f.flight_force or q.f_min / fr.nu,
         brake_force=f.brake_force or g.max_normal_force,
         guidance_margin=f.guidance_margin,
-        jaw_close_time=f.jaw_close_time,
+        jaw_delay=g.jaw_delay,
         mass_uncertainty=f.mass_uncertainty,
         friction_uncertainty=f.friction_uncertainty,
         spread_sigmas=f.spread_sigmas,

@@ -328,7 +328,7 @@ def _catch_check(ctl, run, m):
     Phase = type(ctl.phase)  # state_machine.Phase (no import: state_machine imports this module)
 
     fr, s, p = run.fast, run.fast.settings, ctl.p
-    lead = s.jaw_close_time + p.control_period
+    lead = s.jaw_delay + p.control_period
     reason = ""
     if m.y_dot > p.catch_arm_velocity:
         fr.armed = True  # right at the release y_dot is still ~0: no apex before the bar rose
@@ -361,7 +361,7 @@ def catch(ctl, run, m):
     a = _brake(ctl, m.gripper_velocity)
     # held only as long as stopping the bar needs (the gripper's own brake goes on in the slide)
     stop = fr.clamp_speed / max(_brake_decel_low(ctl, fr, abs(a)), 1e-6)
-    held = m.t - fr.t_stage >= s.jaw_close_time + stop + p.control_period - 1e-9
+    held = m.t - fr.t_stage >= s.jaw_delay + stop + p.control_period - 1e-9
     bounds = (-p.goal_tolerance, p.goal_tolerance)  # start_slide decides below the goal or not
     if (
         held
@@ -427,7 +427,7 @@ def slide(ctl, run, m):
     A, dt = s.accel_limit, p.control_period
     v = max(-m.y_dot, 0.0)  # the bar's speed down the jaws
     remaining = m.y - (run.y_goal + STOP_AIM)
-    lead = s.jaw_close_time
+    lead = s.jaw_delay
     # the hold keeps the arm still until the bar stops; a lagging arm goes on as it is for a while
     decel = _brake_decel_low(ctl, fr, max(fr.accel_meas, 0.0) if s.arm_lag > 0.0 else 0.0)
     vb = s.brake_speed
@@ -480,7 +480,7 @@ def hold(ctl, run, m):
     Phase = type(ctl.phase)  # state_machine.Phase (no import: state_machine imports this module)
 
     fr, s, p = run.fast, run.fast.settings, ctl.p
-    stop = s.jaw_close_time + fr.clamp_speed / max(_brake_decel_low(ctl, fr, 0.0), 1e-6)
+    stop = s.jaw_delay + fr.clamp_speed / max(_brake_decel_low(ctl, fr, 0.0), 1e-6)
     # the arm keeps still while the jaws stop the bar (its braking would ease their deceleration)
     a = 0.0 if m.t - fr.t_clamp < stop else _brake(ctl, m.gripper_velocity)
     error = m.y - run.y_goal

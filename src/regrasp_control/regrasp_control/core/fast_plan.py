@@ -43,7 +43,7 @@ class FastSettings:
     flight_force: float  # f_N while the bar is free, N
     brake_force: float  # f_N of the friction brake and the catch, N
     guidance_margin: float  # fraction of the relative deceleration authority the plan uses
-    jaw_close_time: float  # s from a force command to the force at the pads
+    jaw_delay: float  # s from a force command to the force at the pads
     mass_uncertainty: float  # relative bound on the bar's mass the controller plans for
     friction_uncertainty: float  # relative bound on mu and nu
     spread_sigmas: float  # lambda = this many sigma of the catch point's spread
@@ -195,7 +195,7 @@ def catch_offset(
     n = max(1.0, t_flight / camera_period)
     camera = camera_noise * max(1.0 / math.sqrt(n), 1.0 / 3.0)
     lat = dphi * t_flight * latency + 0.5 * dphi * latency**2
-    dt = control_period + 0.5 * s.jaw_close_time
+    dt = control_period + 0.5 * s.jaw_delay
     timing = 0.5 * plan.decel * dt * dt
     sp = Spread(friction, camera, lat, timing, 0.0)
     offset = max(s.min_offset, s.spread_sigmas * sp.sigma)

@@ -148,6 +148,7 @@ class Run:
     v_raw: float = math.nan  # measured gripper speed of the last period (m.gripper_velocity is
     # the predicted one with predict_arm)
     a_raw: float = 0.0  # measured gripper acceleration over the last period
+    t_separated: float = math.nan  # when the state filter first had the bar released
     resumes: int = 0  # slides resumed after a hold short of the goal
     # learn_clamp: how far below y_d the goal clamp aims, m (negative: above), from where the
     # earlier clamps of this regrasp left the bar

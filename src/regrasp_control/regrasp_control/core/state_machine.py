@@ -516,6 +516,14 @@ class RegraspController:
         p = self.p
         if self._phase in TOSSING or not run.separated:
             # held with the no-slip force (9) since the start: it sticks
+            run.t_separated = math.nan
+            filt.set_input(m.t, 0.0, AT_REST)
+            return
+        if math.isnan(run.t_separated):
+            run.t_separated = m.t
+        if self._phase in IN_FLIGHT and m.t - run.t_separated < p.jaw_delay:
+            # told to open, the jaws still hold it: the bar goes gripper.jaw_delay later (a filter
+            # that let it go at once ran ahead of it, 13 mm in 50 ms, and caught tosses early)
             filt.set_input(m.t, 0.0, AT_REST)
             return
         a = cmd.accel if run.arm is None else run.arm.accel_now(cmd.accel)
