@@ -190,3 +190,31 @@ def test_bad_parameters_refused(ros_context):
         _sim(ros_context, **{"camera.rate": 2000.0})
     with pytest.raises(ConfigError, match="sim.wall_clock needs sim.lockstep false"):
         _sim(ros_context, **{"sim.wall_clock": True})
+
+
+def test_ground_truth_at_its_rate_and_a_change_of_in_jaws_at_once(ros_context):
+    # 200 Hz of ground truth on a 1 kHz control period: every 5th period, and the period on which
+    # the bar leaves the jaws (the judge must see a drop when it happens, not up to 4 periods on).
+    sim = _sim(ros_context, **{"sim.ground_truth_rate": 200.0, "camera.enabled": False})
+    try:
+        sent = []
+        publish, truth = sim.pub_truth.publish, sim._truth_msg
+
+        def record(msg):
+            sent.append((sim._periods, msg.in_jaws))
+            publish(msg)
+
+        def left_on_13(stamp):
+            msg = truth(stamp)
+            msg.in_jaws = sim._periods < 13
+            return msg
+
+        sim.pub_truth.publish, sim._truth_msg = record, left_on_13
+        assert sim._periods == 0
+        for _ in range(30):
+            sim.step()
+        # the first period, every 5th, and period 13 (in_jaws false from then on: on its change)
+        every_5th = {(k, k < 13) for k in (5, 10, 15, 20, 25, 30)}
+        assert sent == sorted(every_5th | {(1, True), (13, False)})
+    finally:
+        sim.close()

@@ -118,12 +118,24 @@ def arm_of(config_path: str | Path, arm: str | None) -> str:
     return arm
 
 
+# Ground truth is for the observer and the recorder only: in real time 200 Hz of it (a drop, a
+# change of in_jaws, goes out at once), not one message per control period.
+REAL_TIME_GROUND_TRUTH_RATE = 200.0
+
+
 def real_time_parameters(name: str) -> dict[str, Any]:
     """What real time changes for one node: the system clock instead of sim time for everyone,
     the simulator free-running on it, the tracker on the newest image."""
     params: dict[str, Any] = {"use_sim_time": False}
     if name == "sim":
-        params.update({"sim.lockstep": False, "sim.wall_clock": True, "sim.real_time_factor": 1.0})
+        params.update(
+            {
+                "sim.lockstep": False,
+                "sim.wall_clock": True,
+                "sim.real_time_factor": 1.0,
+                "sim.ground_truth_rate": REAL_TIME_GROUND_TRUTH_RATE,
+            }
+        )
     if name == "tracker":
         params["tracker.reliable_images"] = False
     return params

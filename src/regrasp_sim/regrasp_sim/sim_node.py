@@ -90,6 +90,7 @@ class SimNode(Node):
         # Sim time stays monotonic across resets (a reset restarts the scene's own clock at 0).
         self._time_base = 0.0
         self._periods = 0
+        self._last_in_jaws: bool | None = None  # of the last ground truth sent (None: none yet)
         self._pending_images: deque = deque()
         self._arm_new = self._gripper_new = False
         # Wall time of the last message on each command topic (None: not heard yet, so not dead).
@@ -266,7 +267,7 @@ class SimNode(Node):
         msg.name = js.names
         msg.position, msg.velocity, msg.effort = js.position, js.velocity, js.effort
         self.pub_joints.publish(msg)
-        self.pub_truth.publish(self._truth_msg(stamp))
+        self._publish_truth(stamp)
         # Frames exposed during the period (camera schedule: any rate), delivered after the latency
         # with their exposure stamp; --inject frame_drop / frame_freeze act on each exposure.
         for frame in self.scene.take_frames():
@@ -281,6 +282,17 @@ class SimNode(Node):
         while self._pending_images and self._pending_images[0][0] <= t + 1e-9:
             _, img_stamp, frame = self._pending_images.popleft()
             self._publish_image(img_stamp, frame.image)
+
+    def _publish_truth(self, stamp: Time) -> None:
+        """Ground truth at sim.ground_truth_rate (every period for 0), and at once on a change of
+        in_jaws or the first period after a reset."""
+        msg = self._truth_msg(stamp)
+        rate = self.sim.ground_truth_rate
+        every = max(1, round(1.0 / (rate * self.sim.control_period))) if rate > 0.0 else 1
+        if every > 1 and self._periods % every and msg.in_jaws == self._last_in_jaws:
+            return
+        self._last_in_jaws = msg.in_jaws
+        self.pub_truth.publish(msg)
 
     def _truth_msg(self, stamp: Time) -> BarGroundTruth:
         gt = self.scene.ground_truth()
@@ -339,6 +351,7 @@ class SimNode(Node):
             return response
         self._time_base = base
         self._periods = 0
+        self._last_in_jaws = None
         self._pending_images.clear()
         self._arm_new = self._gripper_new = False
         self._last_step_wall = time.monotonic()

@@ -76,6 +76,16 @@ class Sim:
         "(the other nodes run with use_sim_time false). Needs lockstep false",
         default=False,
     )
+    ground_truth_rate: float = spec(
+        "Rate of the ground truth topic (for judging and reports, never for control); 0: every "
+        "control period. A change of in_jaws goes out at once whatever the rate. Real time sets "
+        "200 Hz: at 1 kHz it is one publication and two deliveries per period that only the "
+        "observer and the recorder read",
+        unit="Hz",
+        lo=0.0,
+        hi=100000.0,
+        default=0.0,
+    )
     command_timeout: float = spec(
         "Watchdog: with no good command for this long (sim time) the arm "
         "joints hold their place; the jaws keep their last torque",
