@@ -123,6 +123,14 @@ class BarStateFilter:
         for k in (1, 2):
             P[0][k] = P[k][0] = 0.0
 
+    def inflate_velocity(self, sigma: float) -> None:
+        """Let the next samples decide y_dot too: its variance raised to at least sigma^2,
+        uncorrelated (a release whose moment the model only bounds)."""
+        P = self.P
+        P[1][1] = max(P[1][1], sigma * sigma)
+        for k in (0, 2):
+            P[1][k] = P[k][1] = 0.0
+
     def revise_input(self, t: float, u: float) -> bool:
         """Replace u of the newest input if it starts at t and carries no event: the caller has
         since measured what really acted over it (the arm's acceleration from its encoders)."""

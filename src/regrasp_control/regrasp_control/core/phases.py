@@ -92,6 +92,12 @@ STEPPED_AIM_ABOVE = 3.0
 # ... and aims this many tolerances above y_d: the clamp's stop scatters by about a millimetre
 # (late jaws, the filter's y), and a stop short is the pulses' to finish (0.5, 1, 1.5, 2: 1 best).
 SLIDE_AIM_ABOVE = 1.0
+# gripper.jaw_delay's release: jaws faster than the controller is told let the bar go before the
+# state filter does. The end rules allow for what the bar would have gained (Run.release_dv) over
+# the time since the release, until a frame exposed this many camera periods after the delay is in.
+# With 0, one draw of 100 with ideal jaws (told 16 ms) left the jaws before the filter, inflated at
+# the delay, had caught up.
+FRAMES_TO_TELL = 1.0
 
 
 def accept_tolerance(p: ControllerParams, options: ControllerOptions) -> float:
@@ -149,6 +155,9 @@ class Run:
     # the predicted one with predict_arm)
     a_raw: float = 0.0  # measured gripper acceleration over the last period
     t_separated: float = math.nan  # when the state filter first had the bar released
+    # the relative speed the bar gains over gripper.jaw_delay if the jaws open at once (m/s)
+    release_dv: float = 0.0
+    release_open: bool = False  # the filter was told the jaws are open by now
     resumes: int = 0  # slides resumed after a hold short of the goal
     # learn_clamp: how far below y_d the goal clamp aims, m (negative: above), from where the
     # earlier clamps of this regrasp left the bar
@@ -173,6 +182,15 @@ class Run:
         if self.toss is None:
             raise RuntimeError("no toss was planned for this regrasp")
         return self.toss
+
+    def release_slack(self, t: float, newest_stamp: float, jaw_delay: float, frame: float) -> float:
+        """How long the bar may have moved ahead of the state filter, s: since the release, while
+        no camera frame exposed after gripper.jaw_delay has come in."""
+        if jaw_delay <= 0.0 or math.isnan(self.t_separated):
+            return 0.0
+        if newest_stamp >= self.t_separated + jaw_delay + FRAMES_TO_TELL * frame:
+            return 0.0  # frames since the jaws opened: the filter (inflated then) has been told
+        return max(t - self.t_separated, 0.0)
 
     def lqr(self) -> clqr_mod.ClippedLqr:
         if self.clqr is None:
@@ -414,6 +432,10 @@ class Flight(PhaseController):
                 if ctl.options.retoss
                 else 0.0
             )
+            # jaws faster than gripper.jaw_delay would have let the bar go earlier than the filter
+            # has it: the end rules allow for it until a frame exposed after the delay is in
+            slack = run.release_slack(m.t, m.object_stamp, p.jaw_delay, p.object_period)
+            ahead += max(run.release_dv, 0.0) * slack
             if not reason and m.y + ahead >= p.length - p.end_margin:
                 # the clamp stops a rising bar within clamp_stop_distance: catch it before its end
                 reason = f"bar near its bottom end in the jaws (y = {m.y:.4f} m): catch now"
@@ -424,6 +446,7 @@ class Flight(PhaseController):
                 # lighter on friction than the file says; one camera frame more of fall)
                 v = max(-m.y_dot, 0.0)
                 down = 2.0 * ctl.clamp_stop_distance(m.y_dot) + v * p.object_period
+                down += max(-run.release_dv, 0.0) * slack
                 if m.y - down <= p.end_margin:
                     reason = f"bar near its top end in the jaws (y = {m.y:.4f} m): catch now"
         if not reason and m.t - run.t_release > p.max_flight_time:

@@ -520,14 +520,24 @@ class RegraspController:
             filt.set_input(m.t, 0.0, AT_REST)
             return
         if math.isnan(run.t_separated):
-            run.t_separated = m.t
-        if self._phase in IN_FLIGHT and m.t - run.t_separated < p.jaw_delay:
-            # told to open, the jaws still hold it: the bar goes gripper.jaw_delay later (a filter
-            # that let it go at once ran ahead of it, 13 mm in 50 ms, and caught tosses early)
-            filt.set_input(m.t, 0.0, AT_REST)
-            return
+            run.t_separated, run.release_dv, run.release_open = m.t, 0.0, False
         a = cmd.accel if run.arm is None else run.arm.accel_now(cmd.accel)
         f_t = net_tangential_force(p.mass, a)
+        if self._phase in IN_FLIGHT and m.t - run.t_separated < p.jaw_delay:
+            # told to open, the jaws still hold it: the bar goes gripper.jaw_delay later (a filter
+            # that let it go at once ran ahead of it, 13 mm in 50 ms, and caught tosses early).
+            # What it would have gained were the jaws faster is kept for the end rules.
+            f = friction_force(p.f_min / p.nu, 1.0 if f_t > 0.0 else -1.0, f_t, p.mu, p.nu, 0.0)
+            run.release_dv += (f + f_t) / p.mass * p.control_period
+            filt.set_input(m.t, 0.0, AT_REST)
+            return
+        if self._phase in IN_FLIGHT and not run.release_open and p.jaw_delay > 0.0:
+            # the jaws are open by now, by the nominal delay; when they really let go the model
+            # only bounds: the next frames decide y and y_dot
+            run.release_open = True
+            dv = abs(run.release_dv)
+            filt.inflate_position(max(0.5 * dv * p.jaw_delay, math.sqrt(filt.r)))
+            filt.inflate_velocity(dv)
         if self._phase not in CLAMPED:
             run.clamped_at_rest = False
         elif run.clamped_at_rest and abs(f_t) <= p.mu * cmd.normal_force:
