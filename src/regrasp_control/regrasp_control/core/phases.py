@@ -515,7 +515,8 @@ class Slide(PhaseController):
             # by what the prediction over the sample's age may be off, within a bound
             age = max(m.t - m.object_stamp, 0.0)
             aim += min(STEPPED_AIM_ABOVE * p.goal_tolerance, max(-y_dot, 0.0) * age)
-            aim += SLIDE_AIM_ABOVE * p.goal_tolerance
+            if run.fast is None:  # the fast mode's one final approach has no pulses after it
+                aim += SLIDE_AIM_ABOVE * p.goal_tolerance
         if opts.goal_clamp and y - ctl.clamp_stop_distance(y_dot) - margin <= aim:
             # The semi-active joint cannot lift the bar back: clamp before it passes below y_d
             # (the cLQR's rest point is off y_d by (g/k1) dm under a mass error).
