@@ -85,11 +85,13 @@ def test_real_time_regrasp_end_to_end(tmp_path):
 
 
 def test_a_host_that_cannot_keep_up_ends_in_the_safe_hold(tmp_path):
-    # Both cores loaded, at a higher priority than the graph, while the real-time regrasp runs.
+    # Both cores loaded while the real-time regrasp runs: one busy process more than there are
+    # cores, at the graph's priority (at nice -10 the graph took about a minute to come up at all,
+    # a minute of the suite's two cores for the same verdict).
     code_busy = "import time\nend = time.monotonic() + 120\nwhile time.monotonic() < end: pass\n"
     loaders = [
-        subprocess.Popen(["nice", "-n", "-10", sys.executable, "-c", code_busy])
-        for _ in range(os.cpu_count() or 2)
+        subprocess.Popen([sys.executable, "-c", code_busy])
+        for _ in range((os.cpu_count() or 2) + 1)
     ]
     try:
         time.sleep(0.5)
