@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numpy as np
@@ -198,18 +199,16 @@ def test_ground_truth_at_its_rate_and_a_change_of_in_jaws_at_once(ros_context):
     sim = _sim(ros_context, **{"sim.ground_truth_rate": 200.0, "camera.enabled": False})
     try:
         sent = []
-        publish, truth = sim.pub_truth.publish, sim._truth_msg
+        publish, truth = sim.pub_truth.publish, sim.scene.ground_truth
 
         def record(msg):
             sent.append((sim._periods, msg.in_jaws))
             publish(msg)
 
-        def left_on_13(stamp):
-            msg = truth(stamp)
-            msg.in_jaws = sim._periods < 13
-            return msg
+        def left_on_13():
+            return dataclasses.replace(truth(), in_jaws=sim._periods < 13)
 
-        sim.pub_truth.publish, sim._truth_msg = record, left_on_13
+        sim.pub_truth.publish, sim.scene.ground_truth = record, left_on_13
         assert sim._periods == 0
         for _ in range(30):
             sim.step()

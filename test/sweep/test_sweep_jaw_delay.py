@@ -7,25 +7,16 @@ from pathlib import Path
 
 import pytest
 
+from regrasp_bringup.result_producers import GROUPS
 from regrasp_bringup.sweep.draws import draw_runs, parse_mismatch
 from regrasp_bringup.sweep.workers import run_model
 from regrasp_common.config import load_config, with_overrides
+from regrasp_common.sections.realism import SWITCHES
 
 CONFIG = Path(__file__).resolve().parents[2] / "config" / "manipulator_h_real.yaml"
 # the one-at-a-time campaign's camera row: every imperfection but the camera's off, so the jaws are
 # ideal while the controller is told their 16 ms
-IDEAL_JAWS = {
-    f"realism.{k}": False
-    for k in (
-        "arm",
-        "jaw_quantization",
-        "jaw_friction",
-        "jaw_lag",
-        "jaw_bus",
-        "bar_friction_profile",
-        "bar_tilt",
-    )
-}
+IDEAL_JAWS = {f"realism.{k}": False for k in SWITCHES if k not in GROUPS["camera"]}
 
 
 @pytest.mark.parametrize("controller", ["regrasp", "open_loop"])

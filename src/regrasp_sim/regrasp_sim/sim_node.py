@@ -91,6 +91,8 @@ class SimNode(Node):
         self._time_base = 0.0
         self._periods = 0
         self._last_in_jaws: bool | None = None  # of the last ground truth sent (None: none yet)
+        rate = self.sim.ground_truth_rate  # periods per ground truth message (0 Hz: every one)
+        self._truth_every = max(1, round(1.0 / (rate * self.sim.control_period))) if rate else 1
         self._pending_images: deque = deque()
         self._arm_new = self._gripper_new = False
         # Wall time of the last message on each command topic (None: not heard yet, so not dead).
@@ -285,17 +287,14 @@ class SimNode(Node):
 
     def _publish_truth(self, stamp: Time) -> None:
         """Ground truth at sim.ground_truth_rate (every period for 0), and at once on a change of
-        in_jaws or the first period after a reset."""
-        msg = self._truth_msg(stamp)
-        rate = self.sim.ground_truth_rate
-        every = max(1, round(1.0 / (rate * self.sim.control_period))) if rate > 0.0 else 1
-        if every > 1 and self._periods % every and msg.in_jaws == self._last_in_jaws:
-            return
-        self._last_in_jaws = msg.in_jaws
-        self.pub_truth.publish(msg)
-
-    def _truth_msg(self, stamp: Time) -> BarGroundTruth:
+        in_jaws or the first period after a reset; a skipped period builds no message."""
         gt = self.scene.ground_truth()
+        if self._periods % self._truth_every and gt.in_jaws == self._last_in_jaws:
+            return
+        self._last_in_jaws = gt.in_jaws
+        self.pub_truth.publish(self._truth_msg(stamp, gt))
+
+    def _truth_msg(self, stamp: Time, gt) -> BarGroundTruth:
         msg = BarGroundTruth()
         msg.header.stamp = stamp
         msg.header.frame_id = "world"
