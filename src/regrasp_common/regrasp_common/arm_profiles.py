@@ -121,6 +121,28 @@ def draw_gain(p: ArmProfile, rng) -> float:
     return 1.0 + rng.uniform(-p.gain_error, p.gain_error) if p.gain_error > 0.0 else 1.0
 
 
+def limit_accel(
+    p: ArmProfile, a: float, a_prev: float, v_w: float, dt: float, a_max: float
+) -> float:
+    """The acceleration a the profile's limits let through over [t, t + dt) after a_prev, at speed
+    v_w: near max_speed it ramps down along the jerk limit, then the jerk limit, a_max, and a cut
+    that keeps the speed within max_speed (`a_max`: the profile's limit or a lower one)."""
+    if p.max_speed < INF and p.max_jerk < INF:
+        # approach the speed limit along the jerk limit (the acceleration ramps to 0 there)
+        # (in whole steps: a^2 / 2J + a dt / 2 <= the speed margin)
+        h = 0.5 * p.max_jerk * dt
+        a = min(a, -h + math.sqrt(h * h + 2.0 * p.max_jerk * max(p.max_speed - v_w, 0.0)))
+        a = max(a, h - math.sqrt(h * h + 2.0 * p.max_jerk * max(p.max_speed + v_w, 0.0)))
+    if p.max_jerk < INF:
+        da = p.max_jerk * dt
+        a = min(a_prev + da, max(a_prev - da, a))
+    a = max(-a_max, min(a_max, a))
+    if p.max_speed < INF and dt > 0.0:
+        a = min(a, (p.max_speed - v_w) / dt)
+        a = max(a, (-p.max_speed - v_w) / dt)
+    return a
+
+
 class ArmResponse:
     """The gripper's realised vertical acceleration for a stream of commanded ones.
 
@@ -157,22 +179,9 @@ class ArmResponse:
             self._lagged += (self._target - self._lagged) * (1.0 - math.exp(-dt / p.lag))
         else:
             self._lagged = self._target
-        a = self._lagged
-        if p.max_speed < INF and p.max_jerk < INF:
-            # approach the speed limit along the jerk limit (the acceleration ramps to 0 there)
-            # (in whole steps: a^2 / 2J + a dt / 2 <= the speed margin)
-            h = 0.5 * p.max_jerk * dt
-            a = min(a, -h + math.sqrt(h * h + 2.0 * p.max_jerk * max(p.max_speed - v_w, 0.0)))
-            a = max(a, h - math.sqrt(h * h + 2.0 * p.max_jerk * max(p.max_speed + v_w, 0.0)))
-        if p.max_jerk < INF:
-            da = p.max_jerk * dt
-            a = min(self.accel + da, max(self.accel - da, a))
-        a = max(-self.a_max, min(self.a_max, a))
-        if p.max_speed < INF and dt > 0.0:
-            a = min(a, (p.max_speed - v_w) / dt)
-            a = max(a, (-p.max_speed - v_w) / dt)
+        a = limit_accel(p, self._lagged, self.accel, v_w, dt, self.a_max)
         self.accel = a
         return a
 
 
-__all__ = ["ArmProfile", "PROFILES", "profile", "draw_gain", "ArmResponse"]
+__all__ = ["ArmProfile", "PROFILES", "profile", "draw_gain", "limit_accel", "ArmResponse"]

@@ -49,3 +49,32 @@ class CameraFaults:
 
 
 __all__ = ["CameraFaults"]
+
+
+class CameraImperfections:
+    """The simulated camera's own imperfections under the config's `realism` switches that act on
+    whole frames (regrasp_common.sections.realism): frames lost with camera_drop_rate and a
+    half-normal extra latency of camera_jitter_std per frame (frames still reach the tracker in
+    order). Their own seeded stream, so a run repeats. Latency and pixel noise are the camera
+    section's (their switches turn them off in the sim node); blur and false detections act on the
+    1-D plant only (docs/hardware_models.md)."""
+
+    def __init__(self, realism, seed: int = 0):
+        on = realism is not None
+        self.drop_rate = realism.camera_drop_rate if on and realism.camera_drops else 0.0
+        self.jitter = realism.camera_jitter_std if on and realism.camera_jitter else 0.0
+        self._rng = random.Random(f"camera-{seed}")
+        self.dropped = 0
+
+    @property
+    def active(self) -> bool:
+        return self.drop_rate > 0.0 or self.jitter > 0.0
+
+    def lost(self) -> bool:
+        if self.drop_rate > 0.0 and self._rng.random() < self.drop_rate:
+            self.dropped += 1
+            return True
+        return False
+
+    def extra_latency(self) -> float:
+        return abs(self._rng.gauss(0.0, self.jitter)) if self.jitter > 0.0 else 0.0

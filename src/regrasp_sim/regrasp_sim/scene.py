@@ -21,11 +21,18 @@ Physics choices (measured; the measurements are in docs/sim.md, "Physics"):
 - the bar's guide is a prismatic constraint from the gripper's contact frame to the bar: it follows
   the gripper's horizontal place and keeps the bar on the gripper's z axis, free along it.
 - every reset rebuilds the world, so that a run is repeatable for given commands.
+
+Real parts (the config's `realism` section, docs/hardware_models.md), on the plant's side only: the
+arm's joint velocity commands go through its profile (regrasp_sim.arm_drive), the jaws' torque
+through the servos' bus, current steps, gearbox friction and current loop
+(regrasp_common.imperfections.JawResponse), and the pads' mu and nu vary along the bar. The run's
+draws (arm gain, friction phase) come from sim.seed as the 1-D plant's come from its seed.
 """
 
 from __future__ import annotations
 
 import math
+import random
 import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
@@ -34,6 +41,7 @@ from pathlib import Path
 import numpy as np
 import pybullet as pb
 
+from regrasp_common.arm_profiles import INF, profile
 from regrasp_common.config import (
     Bar,
     Camera,
@@ -41,7 +49,8 @@ from regrasp_common.config import (
     Jaws,
     Sim,
 )  # the sections, via the loader (no import cycle)
-from regrasp_common.jaws import normal_force_of, pad_force
+from regrasp_common.imperfections import JawResponse, bar_surface, draw_world, jaw_spec
+from regrasp_common.jaws import jaw_torque, normal_force_of, pad_force
 from regrasp_common.physics import G
 from regrasp_common.spec import check_choices
 from regrasp_description import (
@@ -54,6 +63,7 @@ from regrasp_description import (
     urdf_path,
 )
 from regrasp_description.urdf_gen import DEFAULT_JAW, camera_distance
+from regrasp_sim.arm_drive import ArmDrive
 from regrasp_sim.camera_schedule import CameraSchedule
 
 # Tracker convention for marker colours (docs/architecture.md): never change one without the
@@ -269,6 +279,8 @@ class _Handles:
     arm_idx: list[int] = field(default_factory=list)
     jaw_idx: list[int] = field(default_factory=list)
     contact_idx: int = -1
+    movable_idx: list[int] = field(default_factory=list)  # the Jacobian's columns
+    arm_cols: list[int] = field(default_factory=list)  # the arm joints' among them
     effort_limit: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
@@ -283,7 +295,11 @@ class Scene:
         camera: Camera,
         expose: bool = False,
         jaws: Jaws | None = None,
+        realism=None,
+        accel_limit: float = INF,
     ):
+        """`realism`: the config's Realism section (None: ideal parts); `accel_limit`: the arm's
+        nominal acceleration limit (gripper.max_accel) where its profile has none."""
         check_choices("sim", sim)  # a Sim built in code, not read from a file
         sim.check(None)
         if bar.radius >= sim.jaw_open_half_width:
@@ -295,6 +311,18 @@ class Scene:
             raise ValueError(f"friction.mu = {friction.mu} is below friction.nu = {friction.nu}")
         self.bar_cfg, self.friction, self.sim, self.camera_cfg = bar, friction, sim, camera
         self.jaws = jaws if jaws is not None else Jaws()
+        if realism is not None and realism.arm and sim.arm_command_interface != "velocity":
+            raise ValueError(
+                f"realism.arm needs sim.arm_command_interface velocity (got "
+                f"{sim.arm_command_interface!r}): the arm profile acts on joint velocity commands"
+            )
+        self.realism = realism
+        # the run's draws, from the stream the 1-D plant draws them from for the same seed
+        self.world = draw_world(realism, random.Random(f"world-{sim.seed}"))
+        self.surface = bar_surface(realism, self.world)
+        self._jaw_spec = jaw_spec(realism)
+        self._arm_profile = profile(realism.arm_profile) if realism and realism.arm else None
+        self._accel_limit = accel_limit
         self.jaw = jaw_geometry(sim)
         self.arm_joints = list(ARM_JOINTS[sim.arm])
         self.joint_names = self.arm_joints + list(JAW_JOINTS)
@@ -356,6 +384,12 @@ class Scene:
             by_name[info[12].decode()] = i  # child link name -> link index
             limits[i] = info[10]
         h.arm_idx = [by_name[n] for n in self.arm_joints]
+        h.movable_idx = [
+            i
+            for i in range(pb.getNumJoints(h.arm, physicsClientId=c))
+            if pb.getJointInfo(h.arm, i, physicsClientId=c)[2] != pb.JOINT_FIXED
+        ]
+        h.arm_cols = [h.movable_idx.index(i) for i in h.arm_idx]
         h.jaw_idx = [by_name[n] for n in JAW_JOINTS]
         h.contact_idx = by_name[TIP_FRAME]
         h.effort_limit = np.array([limits[i] for i in h.arm_idx])
@@ -432,6 +466,10 @@ class Scene:
         self._arm_cmd = np.zeros(len(self.arm_joints))
         self._arm_holding = True
         self._jaw_tau = np.full(2, self.sim.reset_jaw_torque)
+        self._jaw_applied = self._jaw_tau.copy()  # what the servos realise of it
+        f0 = normal_force_of(self.sim.reset_jaw_torque, self.jaws.lever_arm)
+        self._jaw_response = None if self._jaw_spec.ideal else JawResponse(self._jaw_spec, f0)
+        self._arm_drive = self._new_arm_drive()
         self.releases = 0  # releases seen (toss_scale applied to each)
         self._last_arm_cmd_time = -math.inf
         self._last_jaw_cmd_time = -math.inf
@@ -534,6 +572,25 @@ class Scene:
             self._q_ref = self._arm_positions()
         self._arm_cmd = np.zeros(len(self.arm_joints))
         self._arm_holding = True
+        self._arm_drive = self._new_arm_drive()  # the arm's own hold: nothing left in its pipeline
+
+    def _new_arm_drive(self) -> ArmDrive | None:
+        if self._arm_profile is None:
+            return None
+        return ArmDrive(
+            self._arm_profile, len(self.arm_joints), self.world.arm_gain, self._accel_limit
+        )
+
+    def _vertical_jacobian(self) -> list[float]:
+        """The contact point's vertical velocity per arm joint velocity (m/rad)."""
+        c, h = self._cid, self.h
+        states = pb.getJointStates(h.arm, h.movable_idx, physicsClientId=c)
+        q = [s[0] for s in states]
+        zeros = [0.0] * len(q)
+        lin, _ = pb.calculateJacobian(
+            h.arm, h.contact_idx, [0.0, 0.0, 0.0], q, zeros, zeros, physicsClientId=c
+        )
+        return [lin[2][k] for k in h.arm_cols]
 
     @property
     def arm_holding(self) -> bool:
@@ -562,7 +619,10 @@ class Scene:
         else:
             # A velocity drive that tracks the integral of its command (holds its place under load).
             q = self._arm_positions()
-            target = self._arm_cmd + self.sim.velocity_position_gain * (self._q_ref - q)
+            v_cmd = self._arm_cmd
+            if self._arm_drive is not None and not self._arm_holding:
+                v_cmd = self._arm_drive.step(self.time, v_cmd, self._vertical_jacobian(), dt)
+            target = v_cmd + self.sim.velocity_position_gain * (self._q_ref - q)
             pb.setJointMotorControlArray(
                 h.arm,
                 h.arm_idx,
@@ -571,17 +631,24 @@ class Scene:
                 forces=h.effort_limit.tolist(),
                 physicsClientId=c,
             )
-            self._q_ref = self._q_ref + self._arm_cmd * dt
-        force = self._jaw_tau / self.jaws.lever_arm
+            self._q_ref = self._q_ref + v_cmd * dt
+        tau = self._jaw_tau
+        if self._jaw_response is not None and bool(np.all(tau >= 0.0)):
+            # the servos realise the commanded clamp late, in current steps, through friction
+            f_n = self._jaw_response.step(
+                self.time, normal_force_of(float(np.mean(tau)), self.jaws.lever_arm), dt
+            )
+            tau = np.full(2, min(jaw_torque(f_n, self.jaws.lever_arm), self.jaws.torque_limit))
+        self._jaw_applied = tau
+        force = tau / self.jaws.lever_arm
         pb.setJointMotorControlArray(
             h.arm, h.jaw_idx, pb.TORQUE_CONTROL, forces=force.tolist(), physicsClientId=c
         )
         # Bullet has one friction coefficient: nu while the bar slips, mu while it sticks.
         # (Out of contact the pads' coefficient does not matter: no contact query per step.)
-        slip = abs(self._y_and_rate()[1])
-        self._set_pad_friction(
-            self.friction.nu if slip > self.sim.slip_speed_threshold else self.friction.mu
-        )
+        y, y_dot = self._y_and_rate()[:2]
+        coeff = self.friction.nu if abs(y_dot) > self.sim.slip_speed_threshold else self.friction.mu
+        self._set_pad_friction(coeff * self.surface.friction_factor(y))
 
     def step_physics(self) -> None:
         self._apply_controls()
@@ -672,11 +739,13 @@ class Scene:
             arm_eff = np.clip(self._arm_cmd, -h.effort_limit, h.effort_limit).tolist()
         else:
             arm_eff = [s[3] for s in arm]
+        # real servos report the current they realise; ideal ones the command at once
+        jaw_tau = self._jaw_tau if self._jaw_response is None else self._jaw_applied
         return JointSample(
             list(self.joint_names),
             [s[0] for s in arm] + [s[0] for s in jaw],
             [s[1] for s in arm] + [s[1] for s in jaw],
-            list(arm_eff) + [pad_force(t, self.jaws.lever_arm) for t in self._jaw_tau],
+            list(arm_eff) + [pad_force(t, self.jaws.lever_arm) for t in jaw_tau],
         )
 
     # -- camera -------------------------------------------------------------------------------

@@ -17,6 +17,7 @@ Free-running: sim.real_time_factor. All physics lives in regrasp_sim.scene.
 from __future__ import annotations
 
 import array
+import dataclasses
 import math
 import time
 import types
@@ -38,7 +39,7 @@ from regrasp_common.params import declare_key, declare_parameters, declare_secti
 from regrasp_common.stamps import stamp_from_seconds
 from regrasp_interfaces.msg import BarGroundTruth, SupervisorStatus
 from regrasp_interfaces.srv import ResetSim
-from regrasp_sim.camera_faults import CameraFaults
+from regrasp_sim.camera_faults import CameraFaults, CameraImperfections
 from regrasp_sim.scene import CommandError, Scene
 
 CAMERA_FRAME = "camera_optical_frame"
@@ -61,10 +62,29 @@ class SimNode(Node):
         self.sim = declare_section(self, "sim")
         self.camera = declare_section(self, "camera")
         self.jaws = declare_section(self, "jaws")
+        # the plant's real parts (docs/hardware_models.md); the arm's nominal limit where its
+        # profile has none
+        self.realism = declare_section(self, "realism")
+        accel_limit = declare_key(self, "gripper.max_accel")
         cross = types.SimpleNamespace(bar=bar, sim=self.sim)
         self.sim.check(cross)
         self.camera.check(cross)
-        self.scene = Scene(bar, friction, self.sim, self.camera, expose=True, jaws=self.jaws)
+        camera = self.camera
+        if not self.realism.camera_latency:
+            camera = dataclasses.replace(camera, latency=0.0)
+        if not self.realism.camera_noise:
+            camera = dataclasses.replace(camera, pixel_noise=0.0)
+        self.scene = Scene(
+            bar,
+            friction,
+            self.sim,
+            camera,
+            expose=True,
+            jaws=self.jaws,
+            realism=self.realism,
+            accel_limit=math.inf if accel_limit is None else accel_limit,
+        )
+        self.camera_imperfections = CameraImperfections(self.realism, self.sim.seed)
         self.injection = self._declare_injection()
         self._declare_jaw_safe_torque()
         # --inject toss_scale acts in the scene at each release, frame_drop / frame_freeze on the
@@ -272,15 +292,22 @@ class SimNode(Node):
         self._publish_truth(stamp)
         # Frames exposed during the period (camera schedule: any rate), delivered after the latency
         # with their exposure stamp; --inject frame_drop / frame_freeze act on each exposure.
+        # The camera's own drops and jitter (realism) act likewise; frames arrive in order.
+        imperfect = self.camera_imperfections
         for frame in self.scene.take_frames():
             exposed = self._time_base + frame.stamp
             if self.camera_faults.active:
                 frame = self.camera_faults.frame(exposed, lambda f=frame: f)
                 if frame is None:
                     continue
-            self._pending_images.append(
-                (self.scene.schedule.delivery_time(exposed), stamp_from_seconds(exposed), frame)
-            )
+            ready = self.scene.schedule.delivery_time(exposed)
+            if imperfect.active:
+                if imperfect.lost():
+                    continue
+                ready += imperfect.extra_latency()
+                if self._pending_images:
+                    ready = max(ready, self._pending_images[-1][0])
+            self._pending_images.append((ready, stamp_from_seconds(exposed), frame))
         while self._pending_images and self._pending_images[0][0] <= t + 1e-9:
             _, img_stamp, frame = self._pending_images.popleft()
             self._publish_image(img_stamp, frame.image)

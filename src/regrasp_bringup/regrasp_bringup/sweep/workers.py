@@ -247,7 +247,16 @@ _SIM: dict = {"worker": 0, "session": None, "key": None}
 
 def _sim_session(job: Job, draw: Draw, controller: str):
     """One RegraspSession per worker, rebuilt only when the true bar or the controller changes."""
-    key = (draw.mass, draw.mu, draw.nu, draw.camera_rate, draw.latency, draw.toss_scale, controller)
+    key = (
+        draw.mass,
+        draw.mu,
+        draw.nu,
+        draw.camera_rate,
+        draw.latency,
+        draw.toss_scale,
+        draw.seed,
+        controller,
+    )
     if _SIM["session"] is not None and _SIM["key"] == key and not _SIM["session"].spent:
         return _SIM["session"]
     if _SIM["session"] is not None:
@@ -263,6 +272,8 @@ def _sim_session(job: Job, draw: Draw, controller: str):
             "friction.nu": draw.nu,
             "camera.rate": draw.camera_rate,
             "camera.latency": draw.latency,
+            # the draw's pixel noise and world (arm gain, friction phase: the 1-D plant's draws)
+            "sim.seed": draw.seed,
             **injection.sim_parameters(),
         },
         "supervisor": {"controller_variant": controller},

@@ -132,7 +132,13 @@ class Sim:
         default="cylinder",
         choices=BAR_SECTIONS,
     )
-    seed: int = spec("Seed of the camera's pixel noise", lo=0, hi=2**31 - 1, default=0)
+    seed: int = spec(
+        "Seed of the camera's pixel noise, its drops and jitter, and of the run's draws of the "
+        "world (arm gain, friction phase: those the 1-D plant draws for the same seed)",
+        lo=0,
+        hi=2**31 - 1,
+        default=0,
+    )
 
     def check(self, cfg) -> None:
         if self.wall_clock and (self.lockstep or self.real_time_factor != 1.0):

@@ -1,0 +1,140 @@
+"""The simulator's real parts (config `realism`, docs/hardware_models.md) act on the plant: the arm
+answers its joint velocity commands late and with the run's gain, the jaws realise the clamp in
+current steps behind the bus and through gearbox friction, the pads' friction varies along the
+bar, and each switch off gives the ideal part back."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import random
+
+import numpy as np
+import pybullet as pb
+import pytest
+
+from regrasp_common.arm_profiles import profile
+from regrasp_common.config import Bar, Camera, Friction, Jaws, Sim
+from regrasp_common.imperfections import draw_world
+from regrasp_common.sections.realism import Realism
+from regrasp_sim.camera_faults import CameraImperfections
+from regrasp_sim.scene import Scene
+
+BAR = Bar(length=0.35, mass=0.058, radius=0.006)
+FRICTION = Friction(mu=0.404, nu=0.39, epsilon=0.005)
+ALL = Realism(arm_profile="manipulator_h").only(
+    "arm", "jaw_quantization", "jaw_friction", "jaw_lag", "jaw_bus", "bar_friction_profile"
+)
+
+
+def _scene(realism, seed=4):
+    return Scene(BAR, FRICTION, Sim(seed=seed), Camera(enabled=False), jaws=Jaws(), realism=realism)
+
+
+def _arm_velocities(scene, cmd, periods):
+    out = []
+    for _ in range(periods):
+        scene.set_arm_command(cmd)
+        scene.set_jaw_torques([0.3, 0.3])
+        scene.step_period()
+        out.append(np.array(scene.joint_state().velocity[:3]))
+    return np.array(out)
+
+
+def test_the_arm_answers_its_profiles_delay_late_and_ends_at_its_gain():
+    cmd = [0.2, -0.2, 0.0]
+    ideal, real = _scene(None), _scene(ALL.only("arm"))
+    try:
+        ideal.reset(0.1)
+        real.reset(0.1)
+        v_ideal = _arm_velocities(ideal, cmd, 300)
+        v_real = _arm_velocities(real, cmd, 300)
+        delay = int(profile("manipulator_h").delay / ideal.sim.control_period)
+        assert abs(v_ideal[delay - 2, 0]) > 0.9 * cmd[0]  # the ideal drive is there at once
+        assert abs(v_real[delay - 2, 0]) < 0.01 * cmd[0]  # the real one has not moved yet
+        gain = real.world.arm_gain
+        assert gain != 1.0
+        np.testing.assert_allclose(v_real[-1, :2], gain * np.array(cmd[:2]), rtol=5e-3)
+    finally:
+        ideal.close()
+        real.close()
+
+
+def test_the_runs_world_is_the_1d_plants_draw_for_the_same_seed():
+    scene = _scene(ALL, seed=1234)
+    try:
+        assert scene.world == draw_world(ALL, random.Random("world-1234"))
+        assert scene.surface.phase == scene.world.friction_phase != 0.0
+    finally:
+        scene.close()
+
+
+def test_the_jaws_realise_the_clamp_late_in_current_steps_and_report_what_they_realise():
+    jaws = Jaws()
+    scene = _scene(ALL.only("jaw_quantization", "jaw_friction", "jaw_lag", "jaw_bus"))
+    try:
+        scene.reset(0.1)
+        tau = 0.1234  # N m per jaw: 2.468 N at the pad, between two current steps
+        efforts = []
+        for _ in range(60):
+            scene.set_arm_command([0.0, 0.0, 0.0])
+            scene.set_jaw_torques([tau, tau])
+            scene.step_period()
+            efforts.append(scene.joint_state().effort[-1])
+        pad = tau / jaws.lever_arm
+        step, h = ALL.jaw_force_step, ALL.jaw_hysteresis
+        # from the reset's clamp (above), the force comes down through the bus and the lag ...
+        assert efforts[2] > pad + 1.0
+        # ... to the current step next to the command, held up by the gearbox's play
+        expected = round(pad / step) * step + h
+        assert efforts[-1] == pytest.approx(expected, abs=1e-6)
+        assert abs(efforts[-1] - pad) > 1e-3  # not the command itself
+    finally:
+        scene.close()
+
+
+def test_ideal_jaws_report_the_command():
+    scene = _scene(None)
+    try:
+        scene.reset(0.1)
+        scene.set_jaw_torques([0.1234, 0.1234])
+        scene.step_period()
+        assert scene.joint_state().effort[-1] == pytest.approx(0.1234 / Jaws().lever_arm)
+    finally:
+        scene.close()
+
+
+def test_the_pads_friction_follows_the_bar_where_they_touch_it():
+    real = ALL.only("bar_friction_profile")
+    scene = _scene(real)
+    try:
+        scene.reset(0.12)
+        scene.set_arm_command([0.0, 0.0, 0.0])
+        scene.set_jaw_torques([1.0, 1.0])
+        scene.step_period()
+        pad = pb.getDynamicsInfo(scene.h.arm, scene.h.jaw_idx[0], physicsClientId=scene._cid)[1]
+        y = scene.ground_truth().y
+        factor = scene.surface.friction_factor(y)
+        assert abs(factor - 1.0) > 1e-3  # the draw moves it off the nominal here
+        assert pad == pytest.approx(FRICTION.mu * factor, rel=1e-6)  # y of one step before
+    finally:
+        scene.close()
+
+
+def test_a_real_arm_needs_the_velocity_interface():
+    with pytest.raises(ValueError, match="arm_command_interface"):
+        Scene(
+            BAR, FRICTION, Sim(arm_command_interface="effort"), Camera(enabled=False), realism=ALL
+        )
+
+
+def test_the_cameras_drops_and_jitter_come_from_their_switches():
+    on = dataclasses.replace(Realism(), camera_drops=True, camera_jitter=True, camera_drop_rate=0.3)
+    cam = CameraImperfections(on, seed=2)
+    lost = sum(cam.lost() for _ in range(2000))
+    assert 450 < lost < 750  # 30 % of 2000
+    jitter = [cam.extra_latency() for _ in range(2000)]
+    assert min(jitter) >= 0.0
+    assert np.mean(jitter) == pytest.approx(on.camera_jitter_std * math.sqrt(2 / math.pi), rel=0.1)
+    off = CameraImperfections(Realism(), seed=2)
+    assert not off.active and not any(off.lost() for _ in range(100))
