@@ -41,6 +41,9 @@
       # the MX-106 jaws told to open: 4 ms of packet latency, up to a 4 ms bus cycle, then the
       # current loop's 3 ms lag until the force is below the slip (what the controller is told)
       jaw_delay: 0.016
+      # the Manipulator-H-like arm answers a command about 16 ms late (its 8 ms cycle and bus) and
+      # settles over its drives' 15 ms lag: its nominal answer, half a cycle of setpoint ramp on top
+      arm_delay: 0.035
     loop:
       control_rate: 1000.0
       object_state_rate: 60.0       # the camera's rate (plant.camera_rate)

@@ -63,11 +63,15 @@ def test_release_waits_for_the_arm_to_brake():
     assert regrasp.success and abs(regrasp.error) < 0.001, regrasp.reason
     # without the predictor and the braking release the late arm goes on accelerating with the
     # jaws open: the bar slides down in them and the toss falls far short
+    # (and nothing told of the arm: gripper.arm_delay's nominal brake alone saves this toss)
     naive = replace_options(PRESETS["regrasp"], predict_arm=False, release_on_braking=False)
-    r = run_regrasp(ARM_ONLY, 0.04, 0.113, controller=naive, seed=0, record=False)
+    untold = dataclasses.replace(
+        ARM_ONLY, gripper=dataclasses.replace(ARM_ONLY.gripper, arm_delay=0.0)
+    )
+    r = run_regrasp(untold, 0.04, 0.113, controller=naive, seed=0, record=False)
     assert not r.success and abs(r.error) > 0.01
     # the paper's algorithm, sign of (9) fixed, has the same fate
-    p = run_regrasp(ARM_ONLY, 0.04, 0.113, controller="paper_fixed", seed=0, record=False)
+    p = run_regrasp(untold, 0.04, 0.113, controller="paper_fixed", seed=0, record=False)
     assert not p.success
 
 
@@ -174,3 +178,21 @@ def test_the_goal_clamp_learns_where_it_leaves_the_bar():
     run = Run(y_goal=0.1, offset=0.07, t_start=0.0)
     learn_clamp(off, run, 0.003)
     assert run.clamp_correction == 0.0
+
+
+def test_the_brake_settles_no_faster_than_the_arm_answers():
+    """gripper.arm_delay, the arm's nominal answer, holds until a toss fits the arm's own delay: a
+    downward regrasp has no toss to fit on, and a brake faster than the arm limit-cycles."""
+    p = dataclasses.replace(P_REAL, arm_delay=0.035)
+    c = RegraspController(p, PRESETS["regrasp"])
+    c.start(0.05)
+    c.step(meas(0.0, y=0.2))
+    assert c.arm_delay == 0.035
+    assert c.brake_accel(0.35) == pytest.approx(-0.35 / 0.035)  # not 0.35 / 5 ms, clipped at 30
+    run = c._run
+    run.arm.delay_steps, run.arm.fitted = 20, True  # a toss's fit: 20 ms
+    assert c.arm_delay == pytest.approx(0.02)
+    told_nothing = RegraspController(dataclasses.replace(P_REAL, arm_delay=0.0), PRESETS["regrasp"])
+    told_nothing.start(0.05)
+    told_nothing.step(meas(0.0, y=0.2))
+    assert told_nothing.brake_accel(0.35) == pytest.approx(-p.brake_accel)  # 0.35 / 5 ms > 30

@@ -152,9 +152,9 @@ register(
 )
 
 # ---- the simulator with the tracker in the loop --------------------------------------------------
-# The issue asks for 50 draws; a simulated regrasp took about 3 min of wall time on the shared
-# 2-core machine, so the committed figure has what fitted (raise SIM_N on a free machine).
-SIM_N = "8"
+# The issue's 50 draws: a simulated draw of this file takes 5-30 s of wall time here (graph start,
+# re-tosses), one worker per core.
+SIM_N = "50"
 register(
     Producer(
         name="sim_real",
@@ -174,7 +174,7 @@ register(
                 "--mismatch",
                 MISMATCH,
                 "--workers",
-                "1",
+                "2",
                 "--quiet",
                 "--out",
                 "{out}",

@@ -192,6 +192,15 @@ class Gripper:
         hi=0.2,
         default=0.0,
     )
+    arm_delay: float = spec(
+        "Nominal time the arm takes to realise a commanded acceleration (command cycle, bus, "
+        "drives): the gripper's brake settles no faster, and the safe hold's clamp covers what "
+        "was commanded that long ago (a toss's own fit of the delay may raise it)",
+        unit="s",
+        lo=0.0,
+        hi=0.5,
+        default=0.0,
+    )
     max_speed: float = spec(
         "Largest vertical speed of the gripper the arm can give (nominal): the toss plan "
         "keeps every release below recovery.speed_margin of it and splits longer rises "

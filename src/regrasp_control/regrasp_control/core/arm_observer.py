@@ -40,6 +40,7 @@ class ArmObserver:
         self._clear(0.0)
 
     def _clear(self, v0: float) -> None:
+        self.fitted = False  # a fit has been accepted this run
         self.delay_steps = 0
         self.gain = 1.0
         self._cmds: deque[float] = deque(maxlen=self.n + 2)  # newest last
@@ -87,6 +88,7 @@ class ArmObserver:
                 best = (res, d, k)
         if best is not None:
             _, self.delay_steps, self.gain = best
+            self.fitted = True
 
     def command(self, a: float) -> None:
         """The acceleration commanded this period."""

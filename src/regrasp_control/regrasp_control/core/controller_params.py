@@ -44,6 +44,7 @@ class ControllerParams:
     brake_accel: float
     hold_safety_factor: float
     jaw_delay: float
+    arm_delay: float
     control_period: float
     object_period: float
     tracking_timeout: float
@@ -103,6 +104,7 @@ class ControllerParams:
             brake_accel=g.brake_accel,
             hold_safety_factor=g.hold_safety_factor,
             jaw_delay=g.jaw_delay,
+            arm_delay=g.arm_delay,
             control_period=1.0 / lp.control_rate,
             object_period=1.0 / lp.object_state_rate,
             tracking_timeout=tracking_limit(lp, s),

@@ -245,17 +245,23 @@ class RegraspController:
         settle = max(
             BRAKE_SETTLE_PERIODS * self.p.control_period, BRAKE_DELAY_FACTOR * self._loop_age
         )
-        run = self._run
-        if run is not None and run.arm is not None:
-            settle = max(settle, run.arm.delay)  # a late arm: settle no faster than it answers
+        settle = max(settle, self.arm_delay)  # a late arm: settle no faster than it answers
         return -math.copysign(min(self.p.brake_accel, abs(v_w) / settle), v_w)
+
+    @property
+    def arm_delay(self) -> float:
+        """How late the arm answers, s: the delay fitted on this run's toss once there is one
+        (the arm measured beats its datasheet), before that its nominal figure
+        (gripper.arm_delay: a downward regrasp slides without a toss to fit on)."""
+        run = self._run
+        if run is not None and run.arm is not None and run.arm.fitted:
+            return run.arm.delay
+        return self.p.arm_delay
 
     def _round_trip(self) -> float:
         """How long a command sent now may still be acting, s: the loop's delay both ways, the
-        arm's fitted delay, the brake's settle periods."""
-        run = self._run
-        arm = run.arm.delay if run is not None and run.arm is not None else 0.0
-        return 2.0 * self._loop_age + arm + BRAKE_SETTLE_PERIODS * self.p.control_period
+        arm's delay, the brake's settle periods."""
+        return 2.0 * self._loop_age + self.arm_delay + BRAKE_SETTLE_PERIODS * self.p.control_period
 
     def terminal_hold(self, m: Measurement | None = None, reason: str = "") -> Command:
         """The hold of IDLE, DONE, ABORT and of a fault: the safe hold, its clamp good also for
