@@ -2,15 +2,19 @@
 nodes (a RegraspSession per worker process, ~6-12 s a run), over K worker processes.
 
 Workers use the 'spawn' start method: rclpy does not survive a fork, and a clean interpreter per
-worker keeps the model runs independent of the parent too. Each sim worker gets its own ROS domain
-(SIM_DOMAIN_BASE + worker index) so parallel graphs never see each other.
+worker keeps the model runs independent of the parent too. Each sim worker claims a ROS domain of
+its own among SIM_DOMAIN_BASE.. (a lock file per domain, `claim_domain`), so parallel graphs never
+see each other, not even those of two sweeps at once on one host.
 """
 
 from __future__ import annotations
 
+import fcntl
 import math
 import multiprocessing as mp
+import os
 import sys
+import tempfile
 import time
 from dataclasses import dataclass, field
 
@@ -24,6 +28,7 @@ CONTROLLERS = VARIANTS  # every controller variant (regrasp_common.variants)
 # above Linux's ephemeral port range (32768-60999) and below 65536.
 SIM_DOMAIN_BASE = 215
 SIM_MAX_WORKERS = 18  # domain ids stay <= 232
+DOMAIN_LOCK = "regrasp-sweep-domain-{domain}.lock"  # in the temporary directory
 # Wall time one simulated regrasp may take before it counts as failed (s).
 SIM_RUN_TIMEOUT_S = 180.0
 
@@ -286,7 +291,7 @@ def _sim_session(job: Job, draw: Draw, controller: str):
         job.config_path,
         arm=job.arm,
         overrides=overrides,
-        domain_id=SIM_DOMAIN_BASE + _SIM["worker"],
+        domain_id=_sim_domain(),
         tolerance_m=job.tolerance_m,
         inject=injection,
     )
@@ -337,6 +342,33 @@ def run_sim_draw(job: Job, draw: Draw) -> list[dict]:
             )
         )
     return with_time_ratio(rows, _model_config(job), draw)
+
+
+def claim_domain(start: int = 0) -> tuple[int, int]:
+    """A ROS domain no other sweep worker on this host holds: (domain id, the open lock file's fd,
+    held until the process ends or closes it). Tries SIM_DOMAIN_BASE + start first, then the
+    others; RuntimeError when all SIM_MAX_WORKERS are taken."""
+    for k in range(SIM_MAX_WORKERS):
+        domain = SIM_DOMAIN_BASE + (start + k) % SIM_MAX_WORKERS
+        path = os.path.join(tempfile.gettempdir(), DOMAIN_LOCK.format(domain=domain))
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o600)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            continue
+        return domain, fd
+    raise RuntimeError(
+        f"all {SIM_MAX_WORKERS} ROS domains of simulated sweeps ({SIM_DOMAIN_BASE}.."
+        f"{SIM_DOMAIN_BASE + SIM_MAX_WORKERS - 1}) are held by other sweep workers on this host"
+    )
+
+
+def _sim_domain() -> int:
+    """This worker's domain, claimed on its first simulated draw and kept."""
+    if _SIM.get("domain") is None:
+        _SIM["domain"], _SIM["domain_fd"] = claim_domain(_SIM["worker"])
+    return _SIM["domain"]
 
 
 def close_sim() -> None:
