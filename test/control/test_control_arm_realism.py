@@ -7,6 +7,7 @@ import math
 import types
 from pathlib import Path
 
+import numpy as np
 import pytest
 from regrasp_testing.measurements import meas
 
@@ -196,3 +197,33 @@ def test_the_brake_settles_no_faster_than_the_arm_answers():
     told_nothing.start(0.05)
     told_nothing.step(meas(0.0, y=0.2))
     assert told_nothing.brake_accel(0.35) == pytest.approx(-p.brake_accel)  # 0.35 / 5 ms > 30
+
+
+@pytest.mark.parametrize("y0, yd", [(0.05, 0.2), (0.1, 0.25), (0.03, 0.12)])
+def test_jaws_that_open_late_are_told_before_the_brake_acts(y0, yd):
+    """gripper.jaw_delay ahead of the brake (by the fitted arm delay): the open command goes out
+    about when the gripper's speed peaks, not a jaw delay after it (the jaws then held the bar on
+    into the brake: 30 m/s^2 for 16 ms, about 0.5 m/s of a 1.5-2 m/s toss)."""
+    cfg = dataclasses.replace(
+        REAL,
+        realism=REAL.realism.only("arm", "jaw_quantization", "jaw_friction", "jaw_lag", "jaw_bus"),
+    )
+    r = run_regrasp(cfg, y0, yd, controller="regrasp", seed=0, record=True)
+    assert r.success, r.reason
+    t, phase = np.array(r.t), np.array(r.phase)
+    f_n, v = np.array(r.f_n), np.array(r.y_w_dot)
+    flight = int(np.nonzero(phase == int(Phase.RELEASE_BRAKE))[0][0])
+    opened = flight + int(np.nonzero(f_n[flight:] <= 1.01 * cfg.clqr.f_min / cfg.friction.nu)[0][0])
+    peak = int(np.argmax(v[: flight + 200]))
+    assert t[opened] <= t[peak] + 0.25 * cfg.gripper.jaw_delay
+
+
+def test_the_acceleration_ahead_is_a_command_already_sent_within_the_arms_delay():
+    obs = ArmObserver(0.001)
+    obs.reset(0.0)
+    for k in range(40):
+        obs.command(float(k))  # command k sent k periods after the start
+    obs.delay_steps, obs.gain = 10, 0.9
+    assert obs.accel_ahead(-30.0, 0.0) == pytest.approx(obs.accel_now(-30.0))
+    assert obs.accel_ahead(-30.0, 0.004) == pytest.approx(0.9 * 34.0)  # sent 6 periods ago
+    assert obs.accel_ahead(-30.0, 0.02) == pytest.approx(0.9 * -30.0)  # beyond the delay: now's

@@ -107,6 +107,15 @@ class ArmObserver:
         cmds = self._cmds
         return self.gain * (cmds[-d] if d <= len(cmds) else 0.0)
 
+    def accel_ahead(self, a_cmd: float, lead: float) -> float:
+        """The acceleration that will act `lead` s from now, if `a_cmd` is what is sent now (and
+        after): one of the commands already sent while the arm's delay is longer than the lead."""
+        d = self.delay_steps - int(round(lead / self.period))
+        if d <= 0:
+            return self.gain * a_cmd
+        cmds = self._cmds
+        return self.gain * (cmds[-d] if d <= len(cmds) else 0.0)
+
     def velocity_ahead(self, v_meas: float) -> float:
         """The gripper's speed once the commands already sent (the last `delay`) have acted."""
         d = self.delay_steps

@@ -395,10 +395,16 @@ class Flight(PhaseController):
             # a late arm's delay decelerates slower than g for most of the stop
             a = min(a, -min(p.brake_accel, SEPARATION_DECEL))
         if not run.separated:
-            # the jaws hold the bar until the arm really brakes: the brake acts (by the fitted
-            # delay) and the measured acceleration has turned negative
-            acting = run.arm.accel_now(a) if run.arm is not None else a
-            if acting <= 0.0 and (run.arm is None or run.arm.delay == 0.0 or run.a_raw <= 0.0):
+            # the jaws hold the bar until the arm really brakes. Jaws that open late
+            # (gripper.jaw_delay) are told that long before the brake acts (by the fitted delay),
+            # so that they let go as it does: held on into the brake (30 m/s^2 for 16 ms) they
+            # took about 0.5 m/s of a 1.5-2 m/s toss. Jaws told to be instant wait for the
+            # measured acceleration to turn negative too.
+            lead = p.jaw_delay
+            acting = run.arm.accel_ahead(a, lead) if run.arm is not None else a
+            if acting <= 0.0 and (
+                run.arm is None or run.arm.delay == 0.0 or lead > 0.0 or run.a_raw <= 0.0
+            ):
                 run.separated = True
             else:
                 held = max(run.a_raw, run.last_accel, 0.0)
