@@ -47,6 +47,7 @@
     loop:
       control_rate: 1000.0
       object_state_rate: 60.0       # the camera's rate (plant.camera_rate)
+      object_state_latency: 0.03    # its nominal latency: the stale count allows for it
     supervision:
       tracking_timeout: 0.15        # a 60 Hz camera 30 ms late, a dropped frame or two
       goal_tolerance: 0.002

@@ -138,3 +138,34 @@ def test_the_cameras_drops_and_jitter_come_from_their_switches():
     assert np.mean(jitter) == pytest.approx(on.camera_jitter_std * math.sqrt(2 / math.pi), rel=0.1)
     off = CameraImperfections(Realism(), seed=2)
     assert not off.active and not any(off.lost() for _ in range(100))
+
+
+def test_a_blurred_frame_shows_the_bar_half_an_exposure_after_its_stamp():
+    """camera_blur: the frame keeps its exposure's stamp and shows the state at the exposure's
+    middle, where a blurred marker's centroid is for a steady motion (the 1-D camera: the mean y
+    over the exposure)."""
+    real = dataclasses.replace(ALL.only("camera_blur"), camera_exposure=0.008)
+    cam = Camera(rate=62.5, width=160, height=120)
+    scenes = {}
+    for blur, r in (("blur", real), ("sharp", None)):
+        scene = Scene(BAR, FRICTION, Sim(seed=4), cam, expose=True, jaws=Jaws(), realism=r)
+        scene.reset(0.1)
+        truth, frames = {}, []
+        for _ in range(120):
+            scene.set_arm_command([0.0, 0.0, 0.0])
+            scene.set_jaw_torques([0.005, 0.005])  # a weak clamp: the bar slides down
+            scene.step_period()
+            truth[round(scene.time, 6)] = scene.ground_truth().y
+            frames += scene.take_frames()
+        scene.close()
+        scenes[blur] = (truth, frames)
+    truth, blurred = scenes["blur"]
+    _, sharp = scenes["sharp"]
+    assert [f.stamp for f in blurred][1:] == pytest.approx(
+        [f.stamp for f in sharp][1 : len(blurred)]
+    )
+    moving = [f for f in blurred if f.stamp > 0.02]
+    assert len(moving) >= 4
+    for f in moving:
+        assert f.y == pytest.approx(truth[round(f.stamp + 0.004, 6)], abs=1e-9)
+        assert abs(f.y - truth[round(f.stamp, 6)]) > 1e-5  # not the state at the stamp

@@ -56,8 +56,8 @@ class CameraImperfections:
     whole frames (regrasp_common.sections.realism): frames lost with camera_drop_rate and a
     half-normal extra latency of camera_jitter_std per frame (frames still reach the tracker in
     order). Their own seeded stream, so a run repeats. Latency and pixel noise are the camera
-    section's (their switches turn them off in the sim node); blur and false detections act on the
-    1-D plant only (docs/hardware_models.md)."""
+    section's (their switches turn them off in the sim node), blur the scene's (it renders half an
+    exposure late); false detections act on the 1-D plant only (docs/hardware_models.md)."""
 
     def __init__(self, realism, seed: int = 0):
         on = realism is not None

@@ -25,8 +25,9 @@ Physics choices (measured; the measurements are in docs/sim.md, "Physics"):
 Real parts (the config's `realism` section, docs/hardware_models.md), on the plant's side only: the
 arm's joint velocity commands go through its profile (regrasp_sim.arm_drive), the jaws' torque
 through the servos' bus, current steps, gearbox friction and current loop
-(regrasp_common.imperfections.JawResponse), and the pads' mu and nu vary along the bar. The run's
-draws (arm gain, friction phase) come from sim.seed as the 1-D plant's come from its seed.
+(regrasp_common.imperfections.JawResponse), the pads' mu and nu vary along the bar, and a blurred
+frame shows the bar half an exposure after its stamp. The run's draws (arm gain, friction phase)
+come from sim.seed as the 1-D plant's come from its seed.
 """
 
 from __future__ import annotations
@@ -322,6 +323,10 @@ class Scene:
         self.surface = bar_surface(realism, self.world)
         self._jaw_spec = jaw_spec(realism)
         self._arm_profile = profile(realism.arm_profile) if realism and realism.arm else None
+        # Motion blur: a blurred marker's centroid is where the bar was at the exposure's middle
+        # (for a steady motion), so the frame shows the state half an exposure after its stamp.
+        blur = realism.camera_exposure / 2.0 if realism and realism.camera_blur else 0.0
+        self._blur_steps = int(round(blur / sim.physics_dt))
         self._accel_limit = accel_limit
         self.jaw = jaw_geometry(sim)
         self.arm_joints = list(ARM_JOINTS[sim.arm])
@@ -476,7 +481,7 @@ class Scene:
         self._jaw_holding = False
         self._frames = []
         self._next_exposure = 0
-        self._next_exposure_step = 0
+        self._next_exposure_step = self._blur_steps
         self._expose_due()
 
     def close(self) -> None:
@@ -662,10 +667,13 @@ class Scene:
         sch = self.schedule
         if sch is None or self._steps < self._next_exposure_step:
             return
-        self._frames.append(self.render())
+        frame = self.render()
+        if self._blur_steps:  # the exposure started that much before the state it shows
+            frame.stamp -= self._blur_steps * self.sim.physics_dt
+        self._frames.append(frame)
         # Several exposures may round to one step (a camera as fast as the physics): one frame.
-        self._next_exposure = sch.first_exposure_at_or_after(self._steps + 1)
-        self._next_exposure_step = sch.exposure_step(self._next_exposure)
+        self._next_exposure = sch.first_exposure_at_or_after(self._steps + 1 - self._blur_steps)
+        self._next_exposure_step = sch.exposure_step(self._next_exposure) + self._blur_steps
 
     def take_frames(self) -> list[CameraFrame]:
         """The frames exposed since the last call, oldest first (stamp: scene time of exposure)."""
