@@ -50,6 +50,7 @@ from regrasp_common.config import (
     Jaws,
     Sim,
 )  # the sections, via the loader (no import cycle)
+from regrasp_common.errors import ConfigError
 from regrasp_common.imperfections import JawResponse, bar_surface, draw_world, jaw_spec
 from regrasp_common.jaws import jaw_torque, normal_force_of, pad_force
 from regrasp_common.physics import G
@@ -313,7 +314,7 @@ class Scene:
         self.bar_cfg, self.friction, self.sim, self.camera_cfg = bar, friction, sim, camera
         self.jaws = jaws if jaws is not None else Jaws()
         if realism is not None and realism.arm and sim.arm_command_interface != "velocity":
-            raise ValueError(
+            raise ConfigError(
                 f"realism.arm needs sim.arm_command_interface velocity (got "
                 f"{sim.arm_command_interface!r}): the arm profile acts on joint velocity commands"
             )
