@@ -101,11 +101,7 @@ class ArmObserver:
 
     def accel_now(self, a_cmd: float) -> float:
         """The acceleration that acts over this period, if `a_cmd` is what is sent now."""
-        d = self.delay_steps
-        if d == 0:
-            return self.gain * a_cmd
-        cmds = self._cmds
-        return self.gain * (cmds[-d] if d <= len(cmds) else 0.0)
+        return self.accel_ahead(a_cmd, 0.0)
 
     def accel_ahead(self, a_cmd: float, lead: float) -> float:
         """The acceleration that will act `lead` s from now, if `a_cmd` is what is sent now (and
