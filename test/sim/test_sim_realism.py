@@ -15,7 +15,7 @@ import pytest
 
 from regrasp_common.arm_profiles import profile
 from regrasp_common.config import Bar, Camera, Friction, Jaws, Sim
-from regrasp_common.imperfections import draw_world
+from regrasp_common.imperfections import camera_spec, draw_world
 from regrasp_common.sections.realism import Realism
 from regrasp_sim.camera_faults import CameraImperfections
 from regrasp_sim.scene import Scene
@@ -130,13 +130,13 @@ def test_a_real_arm_needs_the_velocity_interface():
 
 def test_the_cameras_drops_and_jitter_come_from_their_switches():
     on = dataclasses.replace(Realism(), camera_drops=True, camera_jitter=True, camera_drop_rate=0.3)
-    cam = CameraImperfections(on, seed=2)
+    cam = CameraImperfections(camera_spec(on, 62.5, 0.03, 2.0), seed=2)
     lost = sum(cam.lost() for _ in range(2000))
     assert 450 < lost < 750  # 30 % of 2000
     jitter = [cam.extra_latency() for _ in range(2000)]
     assert min(jitter) >= 0.0
     assert np.mean(jitter) == pytest.approx(on.camera_jitter_std * math.sqrt(2 / math.pi), rel=0.1)
-    off = CameraImperfections(Realism(), seed=2)
+    off = CameraImperfections(camera_spec(Realism(), 62.5, 0.03, 2.0), seed=2)
     assert not off.active and not any(off.lost() for _ in range(100))
 
 

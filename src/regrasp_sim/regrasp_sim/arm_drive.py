@@ -36,7 +36,6 @@ class ArmDrive:
             raise ValueError(f"ArmDrive needs at least one joint, got n = {n!r}")
         self.p = p
         self.n = n
-        self.gain = gain
         self.a_max = min(p.max_accel, extra_accel_limit)
         self._period = 1.0 / p.command_rate if p.command_rate < INF else 0.0
         # the linear part per joint: delay, gain, lag (the sampling and the limits are here)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import random
 
+from regrasp_common.imperfections import CameraSpec
 from regrasp_common.inject import FRAME_FREEZE_S, SimInjection
 
 
@@ -48,21 +49,17 @@ class CameraFaults:
         return self.last
 
 
-__all__ = ["CameraFaults"]
-
-
 class CameraImperfections:
-    """The simulated camera's own imperfections under the config's `realism` switches that act on
-    whole frames (regrasp_common.sections.realism): frames lost with camera_drop_rate and a
-    half-normal extra latency of camera_jitter_std per frame (frames still reach the tracker in
-    order). Their own seeded stream, so a run repeats. Latency and pixel noise are the camera
-    section's (their switches turn them off in the sim node), blur the scene's (it renders half an
+    """The simulated camera's own imperfections that act on whole frames, from its CameraSpec
+    under the `realism` switches (regrasp_common.imperfections.camera_spec): frames lost with its
+    drop_rate and a half-normal extra latency of its jitter per frame (frames still reach the
+    tracker in order). Their own seeded stream, so a run repeats. Latency and pixel noise are the
+    camera section's (the sim node applies their switches), blur the scene's (it renders half an
     exposure late); false detections act on the 1-D plant only (docs/hardware_models.md)."""
 
-    def __init__(self, realism, seed: int = 0):
-        on = realism is not None
-        self.drop_rate = realism.camera_drop_rate if on and realism.camera_drops else 0.0
-        self.jitter = realism.camera_jitter_std if on and realism.camera_jitter else 0.0
+    def __init__(self, spec: CameraSpec, seed: int = 0):
+        self.drop_rate = spec.drop_rate
+        self.jitter = spec.jitter
         self._rng = random.Random(f"camera-{seed}")
         self.dropped = 0
 
@@ -78,3 +75,6 @@ class CameraImperfections:
 
     def extra_latency(self) -> float:
         return abs(self._rng.gauss(0.0, self.jitter)) if self.jitter > 0.0 else 0.0
+
+
+__all__ = ["CameraFaults", "CameraImperfections"]

@@ -51,7 +51,13 @@ from regrasp_common.config import (
     Sim,
 )  # the sections, via the loader (no import cycle)
 from regrasp_common.errors import ConfigError
-from regrasp_common.imperfections import JawResponse, bar_surface, draw_world, jaw_spec
+from regrasp_common.imperfections import (
+    JawResponse,
+    bar_surface,
+    camera_spec,
+    draw_world,
+    jaw_spec,
+)
 from regrasp_common.jaws import jaw_torque, normal_force_of, pad_force
 from regrasp_common.physics import G
 from regrasp_common.spec import check_choices
@@ -326,8 +332,8 @@ class Scene:
         self._arm_profile = profile(realism.arm_profile) if realism and realism.arm else None
         # Motion blur: a blurred marker's centroid is where the bar was at the exposure's middle
         # (for a steady motion), so the frame shows the state half an exposure after its stamp.
-        blur = realism.camera_exposure / 2.0 if realism and realism.camera_blur else 0.0
-        self._blur_steps = int(round(blur / sim.physics_dt))
+        exposure = camera_spec(realism, camera.rate, camera.latency, 0.0).exposure
+        self._blur_steps = int(round(0.5 * exposure / sim.physics_dt))
         self._accel_limit = accel_limit
         self.jaw = jaw_geometry(sim)
         self.arm_joints = list(ARM_JOINTS[sim.arm])

@@ -32,6 +32,7 @@ from std_msgs.msg import Float64MultiArray
 
 from regrasp_common import qos, topics
 from regrasp_common.diagnostics import OK, WARN, NodeDiagnostics, Status
+from regrasp_common.imperfections import camera_spec
 from regrasp_common.inject import SIM_PREFIX, SimInjection
 from regrasp_common.jaws import CATCH_FORCE_KEY, jaw_torque
 from regrasp_common.node_main import run_node
@@ -69,11 +70,11 @@ class SimNode(Node):
         cross = types.SimpleNamespace(bar=bar, sim=self.sim)
         self.sim.check(cross)
         self.camera.check(cross)
-        camera = self.camera
-        if not self.realism.camera_latency:
-            camera = dataclasses.replace(camera, latency=0.0)
-        if not self.realism.camera_noise:
-            camera = dataclasses.replace(camera, pixel_noise=0.0)
+        # the camera under the realism switches, as the 1-D plant's (its pixel noise stands in for
+        # that camera's noise on y)
+        c = self.camera
+        spec = camera_spec(self.realism, c.rate, c.latency, c.pixel_noise)
+        camera = dataclasses.replace(c, latency=spec.latency, pixel_noise=spec.noise)
         self.scene = Scene(
             bar,
             friction,
@@ -84,7 +85,7 @@ class SimNode(Node):
             realism=self.realism,
             accel_limit=math.inf if accel_limit is None else accel_limit,
         )
-        self.camera_imperfections = CameraImperfections(self.realism, self.sim.seed)
+        self.camera_imperfections = CameraImperfections(spec, self.sim.seed)
         self.injection = self._declare_injection()
         self._declare_jaw_safe_torque()
         # --inject toss_scale acts in the scene at each release, frame_drop / frame_freeze on the

@@ -247,7 +247,8 @@ def recovery_columns(r, cfg) -> dict:
 
 
 # ---- the simulator -------------------------------------------------------------------------------
-_SIM: dict = {"worker": 0, "session": None, "key": None}
+# this worker's index, its session and the session's key, its ROS domain and the domain's lock
+_SIM: dict = {"worker": 0, "session": None, "key": None, "domain": None, "domain_fd": None}
 
 
 def _sim_session(job: Job, draw: Draw, controller: str):
@@ -366,7 +367,7 @@ def claim_domain(start: int = 0) -> tuple[int, int]:
 
 def _sim_domain() -> int:
     """This worker's domain, claimed on its first simulated draw and kept."""
-    if _SIM.get("domain") is None:
+    if _SIM["domain"] is None:
         _SIM["domain"], _SIM["domain_fd"] = claim_domain(_SIM["worker"])
     return _SIM["domain"]
 
