@@ -310,9 +310,9 @@ def test_a_late_arm_keeps_the_gripper_still_in_a_downward_slide(tmp_path):
     bar's friction nudges its drives. A downward regrasp has no toss to fit the arm's delay on, so
     the brake must go by gripper.arm_delay: with a 5 ms brake (arm_delay 0) the gripper swung at
     +-0.8 m/s in the slide's hold and this draw of the sim campaign dropped the bar."""
-    import math
+    import numpy as np
 
-    from regrasp_bringup.bags.reader import open_bag
+    from regrasp_bringup.reporting import series_from_bag
 
     real = os.path.join(REPO, "config", "manipulator_h_real.yaml")
     sim = {"bar.mass": 0.0553, "friction.mu": 0.345, "friction.nu": 0.345, "sim.seed": 702330780}
@@ -320,14 +320,10 @@ def test_a_late_arm_keeps_the_gripper_still_in_a_downward_slide(tmp_path):
     with RegraspSession(real, arm="planar3", overrides={"sim": sim}, record_dir=bag) as s:
         r = s.regrasp(0.3135, 0.0549)
     assert not r.dropped, r
-    reader = open_bag(bag)
-    before_toss, speeds = True, []
-    for m in reader.messages(topics=["/regrasp/status", "/sim/ground_truth"]):
-        msg = reader.deserialize(m)
-        if m.topic == "/regrasp/status":
-            before_toss = before_toss and msg.phase_name != "impulse"
-        elif before_toss:
-            speeds.append(abs(msg.gripper_velocity))
-    reader.close()
-    assert len(speeds) > 100 and all(math.isfinite(v) for v in speeds)
-    assert max(speeds) < 0.1, max(speeds)
+    s = series_from_bag(bag)
+    phases = zip(s.status.t, s.status.cols["phase_name"], strict=True)
+    first_toss = min((t for t, name in phases if name == "impulse"), default=np.inf)
+    before = np.asarray(s.ground_truth.t) < first_toss
+    speeds = np.abs(s.ground_truth.array("gripper_velocity"))[before]
+    assert len(speeds) > 100 and np.all(np.isfinite(speeds))
+    assert speeds.max() < 0.1, speeds.max()

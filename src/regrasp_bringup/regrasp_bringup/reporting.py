@@ -88,9 +88,9 @@ class Stream:
 class RunSeries:
     """The streams a report is made of; the demo may fill these directly instead of a bag.
 
-    ground_truth: y, y_dot, in_jaws · tracked: y, y_dot, valid · status: phase, phase_name, energy,
-    goal_energy, y, y_goal, accel_cmd, normal_force_cmd, reason · accel_cmd: accel ·
-    force_cmd: normal_force · driver: applied_force, commanded_force.
+    ground_truth: y, y_dot, in_jaws (and gripper_velocity from a bag) · tracked: y, y_dot, valid ·
+    status: phase, phase_name, energy, goal_energy, y, y_goal, accel_cmd, normal_force_cmd,
+    reason · accel_cmd: accel · force_cmd: normal_force · driver: applied_force, commanded_force.
     """
 
     ground_truth: Stream = field(default_factory=Stream)
@@ -157,7 +157,13 @@ def series_from_bag(bag_path: str | Path) -> RunSeries:
             t = _stamp_s(m, raw.timestamp_ns)
             kind = kinds[raw.topic]
             if kind == topics.GROUND_TRUTH:
-                s.ground_truth.add(t, y=m.y, y_dot=m.y_dot, in_jaws=bool(m.in_jaws))
+                s.ground_truth.add(
+                    t,
+                    y=m.y,
+                    y_dot=m.y_dot,
+                    in_jaws=bool(m.in_jaws),
+                    gripper_velocity=m.gripper_velocity,
+                )
             elif kind == topics.OBJECT_STATE:
                 s.tracked.add(t, y=m.y, y_dot=m.y_dot, valid=bool(m.valid))
             elif kind == topics.SUPERVISOR_STATUS:
