@@ -115,21 +115,22 @@ class BarStateFilter:
         while len(self.inputs) > 1 and self.inputs[1][0] <= self.t:
             self.inputs.popleft()
 
-    def inflate_position(self, sigma: float) -> None:
-        """Let the next samples decide y: its variance raised to at least sigma^2, uncorrelated
-        (after a catch or a brake whose stop the model only bounds)."""
+    def _inflate(self, i: int, sigma: float) -> None:
+        """State i's variance raised to at least sigma^2, uncorrelated with the others."""
         P = self.P
-        P[0][0] = max(P[0][0], sigma * sigma)
-        for k in (1, 2):
-            P[0][k] = P[k][0] = 0.0
+        P[i][i] = max(P[i][i], sigma * sigma)
+        for k in range(3):
+            if k != i:
+                P[i][k] = P[k][i] = 0.0
+
+    def inflate_position(self, sigma: float) -> None:
+        """Let the next samples decide y (after a catch or a brake whose stop the model only
+        bounds)."""
+        self._inflate(0, sigma)
 
     def inflate_velocity(self, sigma: float) -> None:
-        """Let the next samples decide y_dot too: its variance raised to at least sigma^2,
-        uncorrelated (a release whose moment the model only bounds)."""
-        P = self.P
-        P[1][1] = max(P[1][1], sigma * sigma)
-        for k in (0, 2):
-            P[1][k] = P[k][1] = 0.0
+        """Let the next samples decide y_dot too (a release whose moment the model only bounds)."""
+        self._inflate(1, sigma)
 
     def revise_input(self, t: float, u: float) -> bool:
         """Replace u of the newest input if it starts at t and carries no event: the caller has
