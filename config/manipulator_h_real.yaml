@@ -116,8 +116,8 @@
       torque_limit: 8.4              # N m (MX-106R stall torque at 12 V)
     camera:
       rate: 62.5                     # the simulator steps 1 ms: 16 ms frames, the nearest to 60 Hz
-      width: 320
-      height: 240
+      width: 640                     # VGA, as USB cameras at 30-90 frames/s come
+      height: 480
       fov: 50.0
       framing_margin: 0.1
       latency: 0.03
@@ -132,5 +132,7 @@
       jaw_occlusion_length: 0.0  # the pads flank the bar in the camera's view: they hide none of it
       scale_memory: 0.5
       scale_filter_window: 20
+      perspective: true        # the bar tilts in the pads' plane, towards or away from the camera
+      tilt_filter_window: 600
       publish_debug_image: false
       reliable_images: true   # lockstep sim: every frame, repeatable under load

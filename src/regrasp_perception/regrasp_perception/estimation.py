@@ -14,6 +14,10 @@ search region), s_centre = s_edge -/+ (m/2) k, and k and y are solved with that 
 When one end marker is fully hidden, y comes from the other one and the pixel scale and axis of
 a recent frame where both were seen (the camera is on the hand, so the scale changes slowly);
 this is flagged in the measurement, and without a recent scale the measurement is invalid.
+
+With the camera's intrinsics and the contact point's depth (a PinholeView), y is solved in the
+pinhole model instead, where a bar tilted towards the camera looks larger at its nearer end
+(perspective.py); the frame's own tilt is reported, for the tracker to average.
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from regrasp_perception.markers import Blob, MarkerObservation
+from regrasp_perception.perspective import BarLine, PinholeView, solve_tilt
 from regrasp_perception.velocity import VelocityEstimate
 
 # A marker whose visible span is shorter than its known length by more than this many pixels
@@ -101,6 +106,10 @@ class GraspMeasurement:
     top_centre: tuple[float, float] | None = None
     bottom_centre: tuple[float, float] | None = None
     jaw_centre: tuple[float, float] | None = None
+    # The pinhole model's tilt of this frame (the axis's depth component; nan: not solved) and
+    # how well the frame tells it (0: not at all).
+    tilt: float = math.nan
+    tilt_weight: float = 0.0
 
 
 def invalid(reason: str, **kw) -> GraspMeasurement:
@@ -178,6 +187,8 @@ def measure_grasp(
     geom: BarMarkerGeometry,
     reference: ScaleReference | None = None,
     scale_prior: float | None = None,
+    view: PinholeView | None = None,
+    tilt_prior: float | None = None,
 ) -> GraspMeasurement:
     """y from the markers of one image.
 
@@ -185,6 +196,8 @@ def measure_grasp(
     scale of recent frames, replaces this frame's scale in y when both end markers are seen
     (the measured scale is still reported, to feed the smoothing): the scale's pixel
     quantisation then no longer enters y, and y is the mean of what the two ends give.
+    view: y in the pinhole model (perspective.py) with tilt_prior, the tracker's averaged tilt
+    (None: this frame's own), in place of the scale.
     """
     jaw = obs.jaw
     if jaw is None:
@@ -225,11 +238,28 @@ def measure_grasp(
         return invalid("an end marker is hidden and no recent scale to measure from the other")
     if not (math.isfinite(k) and k > 0.0):
         return invalid(f"pixel scale {k!r} px/m is not positive: markers out of order")
+    top_px = _point_on_axis(obs.top, u, top.a + top.b * k) if top else None
+    bottom_px = _point_on_axis(obs.bottom, u, bottom.a + bottom.b * k) if bottom else None
+    tilt, tilt_weight = math.nan, 0.0
     ys = []
-    if top is not None:
-        ys.append(geom.marker_inset + (top.a + top.b * k - s_jaw) / k)
-    if bottom is not None:
-        ys.append(geom.bar_length - geom.marker_inset - (s_jaw - bottom.a - bottom.b * k) / k)
+    if view is not None:
+        depth = view.contact_depth
+        line = BarLine.through(view, jaw.centroid, jaw.centroid + 100.0 * u)
+        r_top = line.distance(view, top_px) if top else math.nan
+        r_bottom = line.distance(view, bottom_px) if bottom else math.nan
+        if top is not None and bottom is not None:
+            a0 = tilt_prior if tilt_prior is not None else 0.0
+            tilt, tilt_weight = solve_tilt(line, r_top, r_bottom, geom.marker_baseline, depth, a0)
+        a = tilt_prior if tilt_prior is not None else (tilt if math.isfinite(tilt) else 0.0)
+        if top is not None:
+            ys.append(geom.marker_inset + line.along_bar(r_top, a, depth))
+        if bottom is not None:
+            ys.append(geom.bar_length - geom.marker_inset + line.along_bar(r_bottom, a, depth))
+    else:
+        if top is not None:
+            ys.append(geom.marker_inset + (top.a + top.b * k - s_jaw) / k)
+        if bottom is not None:
+            ys.append(geom.bar_length - geom.marker_inset - (s_jaw - bottom.a - bottom.b * k) / k)
     # With the scale from this frame both ends give the same y; with a prior, their mean.
     y = sum(ys) / len(ys) + geom.jaw_marker_offset
     if top is not None and bottom is not None:
@@ -244,8 +274,10 @@ def measure_grasp(
         bottom=bottom.state if bottom else HIDDEN,
         scale_from_memory=from_memory,
         jaw_centre=tuple(float(v) for v in jaw.centroid),
-        top_centre=_point_on_axis(obs.top, u, top.a + top.b * k) if top else None,
-        bottom_centre=_point_on_axis(obs.bottom, u, bottom.a + bottom.b * k) if bottom else None,
+        top_centre=top_px,
+        bottom_centre=bottom_px,
+        tilt=tilt,
+        tilt_weight=tilt_weight,
     )
     margin = Y_MARGIN_FRACTION * geom.bar_length
     if not (-margin <= y <= geom.bar_length + margin):
@@ -268,6 +300,9 @@ class BarTracker:
 
     Keeps the pixel scale and axis of the latest frame where both end markers were seen, for
     up to scale_memory seconds, so that y survives an end marker fully hidden by the jaws.
+    With a `view` (the camera's intrinsics and the contact's depth) y comes from the pinhole
+    model, with the tilt averaged over the last tilt_window frames that show both ends, each
+    by how well it tells the tilt.
     """
 
     def __init__(
@@ -277,11 +312,14 @@ class BarTracker:
         velocity,
         scale_memory: float = 0.5,
         scale_window: int = 1,
+        tilt_window: int = 600,
     ) -> None:
         if not (scale_memory >= 0.0):
             raise ValueError(f"scale_memory must be >= 0 s, got {scale_memory!r}")
         if not isinstance(scale_window, int) or scale_window < 1:
             raise ValueError(f"scale_window must be an integer >= 1, got {scale_window!r}")
+        if not isinstance(tilt_window, int) or tilt_window < 1:
+            raise ValueError(f"tilt_window must be an integer >= 1, got {tilt_window!r}")
         self.detector = detector
         self.geometry = geometry
         self.velocity = velocity
@@ -289,11 +327,21 @@ class BarTracker:
         self.scale_window = scale_window
         self._reference: ScaleReference | None = None
         self._scales: deque[float] = deque(maxlen=scale_window)
+        self.view: PinholeView | None = None
+        self._tilts: deque[tuple[float, float]] = deque(maxlen=tilt_window)
 
     def reset(self) -> None:
         self._reference = None
         self._scales.clear()
+        self._tilts.clear()
         self.velocity.reset()
+
+    def tilt_prior(self) -> float | None:
+        """The averaged tilt of recent frames (None: none told it yet)."""
+        weight = sum(w for _, w in self._tilts)
+        if not weight > 0.0:
+            return None
+        return sum(a * w for a, w in self._tilts) / weight
 
     def _scale_prior(self) -> float | None:
         if self.scale_window == 1 or not self._scales:
@@ -309,7 +357,12 @@ class BarTracker:
     def process(self, t: float, rgb: np.ndarray) -> TrackerOutput:
         """Measure one RGB image stamped t (seconds)."""
         m = measure_grasp(
-            self.detector.detect(rgb), self.geometry, self._recent_reference(t), self._scale_prior()
+            self.detector.detect(rgb),
+            self.geometry,
+            self._recent_reference(t),
+            self._scale_prior(),
+            self.view,
+            self.tilt_prior() if self.view is not None else None,
         )
         return self._step(t, m)
 
@@ -325,6 +378,8 @@ class BarTracker:
             if prior is not None and abs(m.scale / prior - 1.0) > SCALE_CHANGE_FRACTION:
                 self._scales.clear()  # the view changed: start the smoothing afresh
             self._scales.append(m.scale)
+            if m.tilt_weight > 0.0:
+                self._tilts.append((m.tilt, m.tilt_weight))
         if not m.scale_from_memory and m.top != HIDDEN and m.bottom != HIDDEN:
             self._reference = ScaleReference(t=t, scale=self._scale_prior() or m.scale, axis=m.axis)
         return TrackerOutput(self.velocity.update(t, m.y), m)

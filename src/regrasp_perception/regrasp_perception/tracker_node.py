@@ -21,11 +21,13 @@ from regrasp_common.diagnostics import OK, WARN, NodeDiagnostics, Status
 from regrasp_common.node_main import run_node
 from regrasp_common.params import declare_section
 from regrasp_common.stamps import stamp_from_nanoseconds
+from regrasp_description.urdf_gen import camera_distance
 from regrasp_interfaces.msg import ObjectState
 from regrasp_perception.annotate import annotate
 from regrasp_perception.estimation import BarMarkerGeometry, BarTracker
 from regrasp_perception.image import rgb_from_buffer
 from regrasp_perception.markers import HsvRange, MarkerDetector
+from regrasp_perception.perspective import PinholeView
 from regrasp_perception.velocity import VelocityEstimator
 
 # Malformed-image and camera-info warnings at most this often (a 200 Hz stream would flood).
@@ -79,6 +81,7 @@ def build_tracker(bar, tracker) -> BarTracker:
         velocity,
         scale_memory=tracker.scale_memory,
         scale_window=tracker.scale_filter_window,
+        tilt_window=tracker.tilt_filter_window,
     )
 
 
@@ -88,6 +91,12 @@ class TrackerNode(Node):
         bar = declare_section(self, "bar")
         self.config = declare_section(self, "tracker")
         self.tracker = build_tracker(bar, self.config)
+        # The pinhole model needs the camera's intrinsics (camera_info) and its mount: the contact
+        # point's depth, which the robot description derives from the camera section.
+        self.contact_depth = math.nan
+        if self.config.perspective:
+            cam = declare_section(self, "camera")
+            self.contact_depth = camera_distance(bar.length, bar.radius, cam.fov, cam.framing_margin)
         self.state_pub = self.create_publisher(ObjectState, topics.OBJECT_STATE, qos.CONTROL)
         self.debug_pub = (
             self.create_publisher(Image, topics.TRACKER_DEBUG_IMAGE, qos.SENSOR_PUBLISHER)
@@ -117,9 +126,20 @@ class TrackerNode(Node):
         )
 
     def on_camera_info(self, msg: CameraInfo) -> None:
-        # The scale comes from the bar length, so no intrinsics are needed; the info only
+        # The plain scale comes from the bar length and needs no intrinsics; the info then only
         # serves to notice a camera that sends images of another size than it announces.
         self.camera_info = msg
+        if self.config.perspective:
+            try:
+                view = PinholeView.from_k(msg.k, self.contact_depth)
+            except ValueError as exc:
+                self.get_logger().error(
+                    f"camera_info K unusable for the pinhole model: {exc}",
+                    throttle_duration_sec=LOG_THROTTLE_S,
+                )
+                return
+            if view != self.tracker.view:
+                self.tracker.view = view
 
     def on_image(self, msg: Image) -> None:
         start = time.perf_counter()
@@ -143,7 +163,10 @@ class TrackerNode(Node):
         else:
             if self.image_size is None:
                 self.image_size = (msg.width, msg.height)
-            out = self.tracker.process(t, rgb)
+            if self.config.perspective and self.tracker.view is None:
+                out = self.tracker.lost(t, "no camera_info yet: the pinhole model needs K")
+            else:
+                out = self.tracker.process(t, rgb)
         e = out.estimate
         state = ObjectState()
         state.header = msg.header

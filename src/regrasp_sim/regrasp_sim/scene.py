@@ -328,6 +328,11 @@ class Scene:
         # the run's draws, from the stream the 1-D plant draws them from for the same seed
         self.world = draw_world(realism, random.Random(f"world-{sim.seed}"))
         self.surface = bar_surface(realism, self.world)
+        # The tilt turns the bar about the jaws' closing axis (gripper y): in the pads' plane, where
+        # a clamped round bar can turn and still lie flat on both pads; towards the camera or away
+        # from it (its own stream: the 1-D draws stay as they are).
+        side = random.Random(f"tilt-side-{sim.seed}").choice((-1.0, 1.0))
+        self.tilt = side * math.radians(self.world.tilt_deg)
         self._jaw_spec = jaw_spec(realism)
         self._arm_profile = profile(realism.arm_profile) if realism and realism.arm else None
         # Motion blur: a blurred marker's centroid is where the bar was at the exposure's middle
@@ -455,11 +460,14 @@ class Scene:
         for j in h.jaw_idx:
             pb.resetJointState(h.arm, j, closed, 0.0, physicsClientId=c)
         pos, orn = self._contact_pose()
-        R = np.reshape(pb.getMatrixFromQuaternion(orn), (3, 3))
-        centre = pos + R[:, 2] * (y - L / 2.0)
-        pb.resetBasePositionAndOrientation(h.bar, centre.tolist(), orn, physicsClientId=c)
+        tilt = pb.getQuaternionFromEuler([0.0, self.tilt, 0.0])  # about the contact frame's y
+        _, bar_orn = pb.multiplyTransforms([0, 0, 0], orn, [0, 0, 0], tilt)
+        axis = np.reshape(pb.getMatrixFromQuaternion(bar_orn), (3, 3))[:, 2]
+        centre = pos + axis * (y - L / 2.0)
+        pb.resetBasePositionAndOrientation(h.bar, centre.tolist(), bar_orn, physicsClientId=c)
         pb.resetBaseVelocity(h.bar, [0, 0, 0], [0, 0, 0], physicsClientId=c)
         if self.sim.bar_guided:
+            # slides along its own axis (the child frame's z), turned by the tilt from the gripper's
             h.guide = pb.createConstraint(
                 h.arm,
                 h.contact_idx,
@@ -469,6 +477,7 @@ class Scene:
                 [0, 0, 1],
                 [0, 0, 0],
                 [0, 0, 0],
+                parentFrameOrientation=tilt,
                 physicsClientId=c,
             )
             pb.changeConstraint(h.guide, maxForce=1e6, physicsClientId=c)

@@ -81,6 +81,19 @@ class Tracker:
         hi=1000,
         default=1,
     )
+    perspective: bool = spec(
+        "y in the pinhole model, from camera_info's K and the camera mount's distance from the "
+        "contact point (the camera section, as the robot description has it): right for a bar "
+        "tilted towards or away from the camera, which the plain scale takes for a shift of y",
+        default=False,
+    )
+    tilt_filter_window: int = spec(
+        "Frames whose tilt (pinhole model) is averaged, each by how well it tells the tilt; a "
+        "clamped bar keeps its tilt in the hand, so a long window is right",
+        lo=1,
+        hi=100000,
+        default=600,
+    )
     top_marker_hsv_lo: list[int] = spec(
         "Top end marker (red) HSV lower bound, OpenCV units (H 0-179; H lo > hi wraps through 0)",
         lo=0,

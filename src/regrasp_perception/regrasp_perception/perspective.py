@@ -1,0 +1,130 @@
+"""y along a bar tilted towards or away from the camera: the pinhole model (ROS-free).
+
+The affine relation of estimation.py (pixels proportional to metres along the bar) holds for a bar
+in a plane parallel to the image. A round bar between flat pads can turn in the pads' plane, which
+for the eye-in-hand camera is towards or away from it; then the nearer end looks larger, and the
+affine y is off by about y (L - y) sin(tilt) / d (d the contact point's depth: 1.7 mm for 3 deg at
+the Manipulator-H file's y = 0.11 m, L = 0.35 m, d = 0.83 m).
+
+With the camera's intrinsics (CameraInfo K) and the contact point's depth d along the optical axis
+(the eye-in-hand mount: the robot description), the bar's tilt is what the image leaves unknown.
+In normalised image coordinates (x - cx) / fx, (y - cy) / fy, with m the contact point's image,
+a point s metres along the bar from the contact (towards the top end) lies on the image line
+through m at the signed distance
+
+    r(s) = s w / (d + s a_z)                       (a_z: the bar axis's depth component)
+
+where w is the length of the axis's image-plane part as seen from m,
+w = -a_z (e.m) + sqrt(1 - a_z^2 (1 + |m|^2) + a_z^2 (e.m)^2), e the line's unit direction. So
+
+    s(r) = r d / (w - r a_z).
+
+The two end markers, a known baseline B apart, give a_z (s_top - s_bottom = B); near y = L / 2 the
+two ends' magnifications balance and a_z is poorly conditioned (the weight says how well each
+frame tells it). The tilt is the bar's, steady in the hand, so the tracker averages it over frames
+by these weights; y then follows from each end with that tilt.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+# Tilts beyond this (sin of the angle, about 30 deg) are no bar in the jaws: a misread.
+MAX_TILT = 0.5
+NEWTON_STEPS = 8
+NEWTON_TOLERANCE = 1e-10
+
+
+@dataclass(frozen=True)
+class PinholeView:
+    """The camera's intrinsics in pixels and the contact point's depth in metres."""
+
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    contact_depth: float
+
+    def __post_init__(self) -> None:
+        for name in ("fx", "fy", "contact_depth"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0.0):
+                raise ValueError(f"{name} = {v!r} must be finite and > 0")
+        for name in ("cx", "cy"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f"{name} = {getattr(self, name)!r} must be finite")
+
+    @classmethod
+    def from_k(cls, k, contact_depth: float) -> PinholeView:
+        """From a CameraInfo K (row-major 3x3)."""
+        k = [float(v) for v in k]
+        if len(k) != 9:
+            raise ValueError(f"K must have 9 values, got {len(k)}")
+        return cls(fx=k[0], fy=k[4], cx=k[2], cy=k[5], contact_depth=contact_depth)
+
+    def normalised(self, px) -> np.ndarray:
+        return np.array([(px[0] - self.cx) / self.fx, (px[1] - self.cy) / self.fy])
+
+
+@dataclass(frozen=True)
+class BarLine:
+    """The bar's image line in normalised coordinates: the contact point's image m, the unit
+    direction e towards the top end, and the markers' signed distances from m along it."""
+
+    m: np.ndarray
+    e: np.ndarray
+
+    @classmethod
+    def through(cls, view: PinholeView, jaw_px, towards_top_px) -> BarLine:
+        m = view.normalised(jaw_px)
+        d = view.normalised(towards_top_px) - m
+        n = float(np.hypot(d[0], d[1]))
+        if not n > 0.0:
+            raise ValueError("the bar's image line has no direction")
+        return cls(m=m, e=d / n)
+
+    def distance(self, view: PinholeView, px) -> float:
+        return float((view.normalised(px) - self.m) @ self.e)
+
+    def image_width(self, a_z: float) -> float:
+        """w: the image-plane part of the unit axis, seen from m."""
+        em = float(self.e @ self.m)
+        root = 1.0 - a_z * a_z * (1.0 + float(self.m @ self.m)) + a_z * a_z * em * em
+        return -a_z * em + math.sqrt(max(root, 0.0))
+
+    def along_bar(self, r: float, a_z: float, depth: float) -> float:
+        """s(r): metres along the bar from the contact of the point at distance r on the line."""
+        return r * depth / (self.image_width(a_z) - r * a_z)
+
+
+def solve_tilt(
+    line: BarLine, r_top: float, r_bottom: float, baseline: float, depth: float, a0: float = 0.0
+) -> tuple[float, float]:
+    """a_z with s(r_top) - s(r_bottom) = baseline, and its weight (the squared slope of that
+    difference in a_z: how well this frame tells the tilt). (nan, 0) when no tilt fits."""
+
+    def gap(a: float) -> float:
+        return line.along_bar(r_top, a, depth) - line.along_bar(r_bottom, a, depth) - baseline
+
+    a, h = float(a0), 1e-6
+    slope = math.nan
+    for _ in range(NEWTON_STEPS):
+        g = gap(a)
+        slope = (gap(a + h) - gap(a - h)) / (2.0 * h)
+        if not (math.isfinite(g) and math.isfinite(slope)) or slope == 0.0:
+            return math.nan, 0.0
+        step = g / slope
+        a -= step
+        if abs(a) > MAX_TILT:
+            return math.nan, 0.0
+        if abs(step) < NEWTON_TOLERANCE:
+            break
+    if abs(gap(a)) > 1e-6 * baseline:
+        return math.nan, 0.0
+    return a, slope * slope
+
+
+__all__ = ["BarLine", "MAX_TILT", "PinholeView", "solve_tilt"]
