@@ -96,7 +96,9 @@ class TrackerNode(Node):
         self.contact_depth = math.nan
         if self.config.perspective:
             cam = declare_section(self, "camera")
-            self.contact_depth = camera_distance(bar.length, bar.radius, cam.fov, cam.framing_margin)
+            self.contact_depth = camera_distance(
+                bar.length, bar.radius, cam.fov, cam.framing_margin
+            )
         self.state_pub = self.create_publisher(ObjectState, topics.OBJECT_STATE, qos.CONTROL)
         self.debug_pub = (
             self.create_publisher(Image, topics.TRACKER_DEBUG_IMAGE, qos.SENSOR_PUBLISHER)
