@@ -10,9 +10,11 @@ import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from sensor_msgs.msg import Image
+from sensor_msgs.msg import CameraInfo, Image
 
 from regrasp_common import qos, topics
+from regrasp_common.config import Camera
+from regrasp_description.urdf_gen import camera_distance
 from regrasp_interfaces.msg import ObjectState
 from regrasp_perception.synthetic import SyntheticScene
 from regrasp_perception.tracker_node import TrackerNode
@@ -48,8 +50,8 @@ def image_msg(rgb: np.ndarray, t: float, encoding: str = "rgb8") -> Image:
 
 
 class Harness:
-    def __init__(self, ctx):
-        self.node = TrackerNode(context=ctx, parameter_overrides=PARAMS)
+    def __init__(self, ctx, params=PARAMS):
+        self.node = TrackerNode(context=ctx, parameter_overrides=params)
         self.probe = Node("perception_probe", context=ctx)
         self.states: list[ObjectState] = []
         self.debug: list[Image] = []
@@ -161,3 +163,27 @@ def test_node_accepts_bgr8(harness):
             image_msg(np.ascontiguousarray(rgb[:, :, ::-1]), 9.0 + 0.005 * k, encoding="bgr8")
         )
     assert s.valid and s.y == pytest.approx(0.12, abs=1.5e-3)
+
+
+def test_node_with_the_pinhole_model_waits_for_camera_info_then_measures(ros_context):
+    h = Harness(ros_context, [*PARAMS, Parameter("tracker.perspective", value=True)])
+    try:
+        s = h.send(image_msg(scene_at(0.2), 3.0))
+        assert not s.valid and "no camera_info" in s.reason
+        cam = Camera()  # the camera section's defaults: the mount the robot description has
+        depth = camera_distance(L, 0.01, cam.fov, cam.framing_margin)
+        assert h.node.contact_depth == pytest.approx(depth)
+        # K whose focal length at that depth gives the synthetic frames' scale: an untilted bar
+        f = SCENE.scale * depth
+        info = CameraInfo(width=320, height=240, k=[f, 0.0, 160.0, 0.0, f, 120.0, 0.0, 0.0, 1.0])
+        pub = h.probe.create_publisher(CameraInfo, topics.CAMERA_INFO, qos.SENSOR_PUBLISHER)
+        h._spin_until(lambda: pub.get_subscription_count() > 0)
+        pub.publish(info)
+        h._spin_until(lambda: h.node.tracker.view is not None)
+        assert h.node.tracker.view.fx == f and h.node.tracker.view.contact_depth == depth
+        for k in range(4):  # away from mid-bar, where a frame tells the tilt
+            s = h.send(image_msg(scene_at(0.1), 3.01 + 0.005 * k))
+        assert s.valid and s.y == pytest.approx(0.1, abs=1.5e-3)
+        assert abs(h.node.tracker.tilt_prior()) < 0.01
+    finally:
+        h.close()

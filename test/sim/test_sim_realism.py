@@ -169,3 +169,71 @@ def test_a_blurred_frame_shows_the_bar_half_an_exposure_after_its_stamp():
     for f in moving:
         assert f.y == pytest.approx(truth[round(f.stamp + 0.004, 6)], abs=1e-9)
         assert abs(f.y - truth[round(f.stamp, 6)]) > 1e-5  # not the state at the stamp
+
+
+def test_the_bar_tilts_by_the_runs_draw_in_the_pads_plane_and_slides_along_its_axis():
+    sides = set()
+    for seed in (5, 7, 11):
+        scene = _scene(Realism(arm_profile="manipulator_h").only("bar_tilt"), seed=seed)
+        try:
+            assert abs(math.degrees(scene.tilt)) == pytest.approx(scene.world.tilt_deg)
+            assert scene.world.tilt_deg > 0.5
+            sides.add(math.copysign(1.0, scene.tilt))
+            scene.reset(0.12)
+            for _ in range(50):  # open jaws: the bar slides down its own axis
+                scene.set_arm_command([0.0, 0.0, 0.0])
+                scene.set_jaw_torques([0.0, 0.0])
+                scene.step_period()
+            gt = scene.ground_truth()
+            _, orn = scene._contact_pose()
+            grip = np.reshape(pb.getMatrixFromQuaternion(orn), (3, 3))
+            axis = np.reshape(pb.getMatrixFromQuaternion(gt.bar_orientation), (3, 3))[:, 2]
+            local = grip.T @ axis
+            # turned about the jaws' closing axis (gripper y) only: x towards the camera
+            assert local[1] == pytest.approx(0.0, abs=1e-4)
+            assert math.atan2(local[0], local[2]) == pytest.approx(scene.tilt, abs=1e-3)
+            assert gt.y < 0.12 - 0.005  # it slid: y is the top end's distance along the bar
+        finally:
+            scene.close()
+    assert sides == {-1.0, 1.0}  # towards the camera and away from it
+
+
+def test_without_the_tilt_switch_the_bar_stands_on_the_grippers_axis():
+    scene = _scene(Realism(arm_profile="manipulator_h").only("arm"), seed=5)
+    try:
+        assert scene.tilt == 0.0
+    finally:
+        scene.close()
+
+
+def test_a_false_detection_paints_a_reflection_the_tracker_takes_for_a_marker():
+    from regrasp_common.config import Tracker
+    from regrasp_perception.tracker_node import build_tracker
+    from regrasp_sim.scene import render_bar_frame
+
+    frame = render_bar_frame(BAR, Camera(), 0.11)
+    spec = camera_spec(ALL.only("camera_false_detections"), 60.0, 0.0, 0.0)
+    assert spec.false_rate == 0.005 and spec.false_spread == 0.02
+    sure = CameraImperfections(dataclasses.replace(spec, false_rate=0.999999), seed=3)
+    tracker = Tracker(marker_length=0.012, scale_filter_window=1)
+    clean = build_tracker(BAR, tracker).process(0.0, frame.image).measurement
+    moved = []
+    for _ in range(12):
+        bad = sure.falsified(frame, BAR.length, BAR.radius)
+        assert bad.image is not frame.image and bad.stamp == frame.stamp
+        assert np.count_nonzero(np.any(bad.image != frame.image, axis=2)) > 0
+        m = build_tracker(BAR, tracker).process(0.0, bad.image).measurement
+        moved.append(abs(m.y - clean.y) if m.valid else math.inf)
+    assert sure.false_detections == 12
+    assert max(moved) > 2e-3  # some reflections move the reading by millimetres (or spoil it)
+    # the configured rate, on its own stream: the drops and jitter draw as without it
+    rare = CameraImperfections(spec, seed=3)
+    n = sum(rare.falsified(frame, BAR.length, BAR.radius) is not frame for _ in range(20000))
+    assert 60 <= n <= 140  # 0.5 % of 20000 frames
+    plain = CameraImperfections(camera_spec(ALL.only("camera_drops"), 60.0, 0.0, 0.0), seed=3)
+    both = CameraImperfections(
+        camera_spec(ALL.only("camera_drops", "camera_false_detections"), 60.0, 0.0, 0.0), seed=3
+    )
+    for _ in range(500):
+        both.falsified(frame, BAR.length, BAR.radius)
+        assert plain.lost() == both.lost()

@@ -4,7 +4,7 @@ The affine relation of estimation.py (pixels proportional to metres along the ba
 in a plane parallel to the image. A round bar between flat pads can turn in the pads' plane, which
 for the eye-in-hand camera is towards or away from it; then the nearer end looks larger, and the
 affine y is off by about y (L - y) sin(tilt) / d (d the contact point's depth: 1.7 mm for 3 deg at
-the Manipulator-H file's y = 0.11 m, L = 0.35 m, d = 0.83 m).
+the Manipulator-H file's y = 0.11 m, L = 0.35 m, d = 0.84 m).
 
 With the camera's intrinsics (CameraInfo K) and the contact point's depth d along the optical axis
 (the eye-in-hand mount: the robot description), the bar's tilt is what the image leaves unknown.

@@ -11,8 +11,16 @@ from __future__ import annotations
 import math
 import random
 
+import numpy as np
+
 from regrasp_common.imperfections import CameraSpec
 from regrasp_common.inject import FRAME_FREEZE_S, SimInjection
+from regrasp_sim.scene import (
+    BOTTOM_MARKER_RGB,
+    CONTACT_MARKER_RGB,
+    TOP_MARKER_RGB,
+    CameraFrame,
+)
 
 
 class CameraFaults:
@@ -53,19 +61,25 @@ class CameraImperfections:
     """The simulated camera's own imperfections that act on whole frames, from its CameraSpec
     under the `realism` switches (regrasp_common.imperfections.camera_spec): frames lost with its
     drop_rate and a half-normal extra latency of its jitter per frame (frames still reach the
-    tracker in order). Their own seeded stream, so a run repeats. Latency and pixel noise are the
-    camera section's (the sim node applies their switches), blur the scene's (it renders half an
-    exposure late); false detections act on the 1-D plant only (docs/hardware_models.md)."""
+    tracker in order), and false detections: with its false_rate a frame shows a reflection, a disc
+    of one marker's colour and size on the bar's image line up to false_spread from that marker,
+    which the tracker cannot tell from the marker. Their own seeded streams, so a run repeats.
+    Latency and pixel noise are the camera section's (the sim node applies their switches), blur
+    the scene's (it renders half an exposure late)."""
 
     def __init__(self, spec: CameraSpec, seed: int = 0):
         self.drop_rate = spec.drop_rate
         self.jitter = spec.jitter
+        self.false_rate = spec.false_rate
+        self.false_spread = spec.false_spread
         self._rng = random.Random(f"camera-{seed}")
+        self._false_rng = random.Random(f"camera-false-{seed}")
         self.dropped = 0
+        self.false_detections = 0
 
     @property
     def active(self) -> bool:
-        return self.drop_rate > 0.0 or self.jitter > 0.0
+        return self.drop_rate > 0.0 or self.jitter > 0.0 or self.false_rate > 0.0
 
     def lost(self) -> bool:
         if self.drop_rate > 0.0 and self._rng.random() < self.drop_rate:
@@ -76,5 +90,37 @@ class CameraImperfections:
     def extra_latency(self) -> float:
         return abs(self._rng.gauss(0.0, self.jitter)) if self.jitter > 0.0 else 0.0
 
+    def falsified(self, frame: CameraFrame, bar_length: float, bar_radius: float) -> CameraFrame:
+        """The frame, or with its false_rate a copy showing a reflection of one marker."""
+        if not (self.false_rate > 0.0 and self._false_rng.random() < self.false_rate):
+            return frame
+        which = self._false_rng.randrange(3)
+        offset = self._false_rng.uniform(-self.false_spread, self.false_spread)
+        mk = frame.markers
+        axis = np.asarray(mk.top, float) - np.asarray(mk.bottom, float)
+        scale = float(np.hypot(*axis)) / bar_length  # px per metre along the bar
+        if not scale > 0.0:
+            return frame
+        place = (mk.top, mk.bottom, mk.contact)[which]
+        colour = (TOP_MARKER_RGB, BOTTOM_MARKER_RGB, CONTACT_MARKER_RGB)[which]
+        centre = np.asarray(place, float) + offset * scale * axis / float(np.hypot(*axis))
+        self.false_detections += 1
+        image = paint_disc(frame.image.copy(), centre, bar_radius * scale, colour)
+        return CameraFrame(image, frame.stamp, frame.markers, frame.y)
 
-__all__ = ["CameraFaults", "CameraImperfections"]
+
+def paint_disc(image: np.ndarray, centre, radius: float, rgb) -> np.ndarray:
+    """Pixels whose centres lie within `radius` of `centre` (x, y) set to `rgb`, in place."""
+    h, w = image.shape[:2]
+    r = max(float(radius), 0.5)
+    x0, x1 = max(int(math.floor(centre[0] - r)), 0), min(int(math.ceil(centre[0] + r)) + 1, w)
+    y0, y1 = max(int(math.floor(centre[1] - r)), 0), min(int(math.ceil(centre[1] + r)) + 1, h)
+    if x0 >= x1 or y0 >= y1:
+        return image
+    ys, xs = np.mgrid[y0:y1, x0:x1]
+    inside = (xs - centre[0]) ** 2 + (ys - centre[1]) ** 2 <= r * r
+    image[y0:y1, x0:x1][inside] = rgb
+    return image
+
+
+__all__ = ["CameraFaults", "CameraImperfections", "paint_disc"]

@@ -293,7 +293,7 @@ class SimNode(Node):
         self._publish_truth(stamp)
         # Frames exposed during the period (camera schedule: any rate), delivered after the latency
         # with their exposure stamp; --inject frame_drop / frame_freeze act on each exposure.
-        # The camera's own drops and jitter (realism) act likewise; frames arrive in order.
+        # The camera's own drops, jitter and false detections (realism) act likewise; in order.
         imperfect = self.camera_imperfections
         for frame in self.scene.take_frames():
             exposed = self._time_base + frame.stamp
@@ -306,6 +306,9 @@ class SimNode(Node):
                 if imperfect.lost():
                     continue
                 ready += imperfect.extra_latency()
+                frame = imperfect.falsified(
+                    frame, self.scene.bar_cfg.length, self.scene.bar_cfg.radius
+                )
                 if self._pending_images:
                     ready = max(ready, self._pending_images[-1][0])
             self._pending_images.append((ready, stamp_from_seconds(exposed), frame))

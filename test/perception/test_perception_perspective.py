@@ -1,0 +1,129 @@
+"""The pinhole model (regrasp_perception.perspective): a bar tilted towards the camera, whose nearer
+end looks larger, measured exactly from exact projections and better than the plain scale on the
+simulator's frames of a tilted bar."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+
+import numpy as np
+import pytest
+
+from regrasp_common.config import load_config
+from regrasp_perception.perspective import BarLine, PinholeView, solve_tilt
+from regrasp_perception.tracker_node import build_tracker
+from regrasp_sim.scene import Scene
+
+CONFIG = os.path.join(os.path.dirname(__file__), "..", "..", "config", "manipulator_h_real.yaml")
+VIEW = PinholeView(fx=500.0, fy=510.0, cx=320.0, cy=239.0, contact_depth=0.8)
+
+
+def _project(view: PinholeView, p) -> np.ndarray:
+    x, y, z = p
+    return np.array([view.cx + view.fx * x / z, view.cy + view.fy * y / z])
+
+
+def _bar(view, contact, axis, y, length):
+    """Pixels of the contact and the two ends of a bar through `contact` along unit `axis`."""
+    c, a = np.asarray(contact, float), np.asarray(axis, float) / np.linalg.norm(axis)
+    return _project(view, c), _project(view, c + y * a), _project(view, c + (y - length) * a)
+
+
+@pytest.mark.parametrize("tilt_deg", [-4.0, -1.0, 0.0, 2.5, 6.0])
+@pytest.mark.parametrize("contact", [(0.0, 0.0), (0.03, -0.02)])
+@pytest.mark.parametrize("y", [0.05, 0.11, 0.3])
+def test_exact_projections_give_back_the_tilt_and_y(tilt_deg, contact, y):
+    L, th = 0.35, math.radians(tilt_deg)
+    view = dataclasses.replace(VIEW)
+    depth = view.contact_depth
+    # the camera's optical frame: x right, y down, z forward; the bar upright turned in depth, and
+    # a little in the image too (the model takes any image direction)
+    axis = (0.05 * math.cos(th), -math.cos(th), math.sin(th))
+    c3 = (contact[0] * depth, contact[1] * depth, depth)
+    jaw, top, bottom = _bar(view, c3, axis, y, L)
+    line = BarLine.through(view, jaw, top)
+    r_top, r_bottom = line.distance(view, top), line.distance(view, bottom)
+    a_z = axis[2] / np.linalg.norm(axis)
+    tilt, weight = solve_tilt(line, r_top, r_bottom, L, depth)
+    assert tilt == pytest.approx(a_z, abs=1e-9)
+    assert weight > 0.0
+    assert line.along_bar(r_top, tilt, depth) == pytest.approx(y, abs=1e-9)
+    assert line.along_bar(r_bottom, tilt, depth) == pytest.approx(y - L, abs=1e-9)
+
+
+def test_the_tilt_is_poorly_told_with_the_contact_near_mid_bar():
+    # near y = L / 2 the two ends' magnifications balance: the weight falls towards 0
+    L, depth = 0.35, VIEW.contact_depth
+
+    def weight(y):
+        jaw, top, bottom = _bar(VIEW, (0, 0, depth), (0, -math.cos(0.03), math.sin(0.03)), y, L)
+        line = BarLine.through(VIEW, jaw, top)
+        r_top, r_bottom = line.distance(VIEW, top), line.distance(VIEW, bottom)
+        return solve_tilt(line, r_top, r_bottom, L, depth)[1]
+
+    assert weight(0.05) > weight(0.11) > weight(0.15)
+    assert min(weight(y) for y in np.linspace(0.15, 0.2, 51)) < 1e-3 * weight(0.05)
+
+
+def test_no_tilt_fits_markers_too_far_apart():
+    line = BarLine.through(VIEW, (320.0, 239.0), (320.0, 100.0))
+    # the ends 2.5 bar lengths apart in the image: no tilt within MAX_TILT explains it
+    tilt, weight = solve_tilt(line, 0.4, -0.7, 0.35, VIEW.contact_depth)
+    assert math.isnan(tilt) and weight == 0.0
+
+
+def test_a_view_needs_positive_focal_lengths_and_depth():
+    with pytest.raises(ValueError, match="fx"):
+        PinholeView.from_k([0.0] * 9, 0.8)
+    with pytest.raises(ValueError, match="contact_depth"):
+        PinholeView.from_k([500, 0, 320, 0, 500, 240, 0, 0, 1], -1.0)
+    with pytest.raises(ValueError, match="9 values"):
+        PinholeView.from_k([1.0, 2.0], 0.8)
+
+
+@pytest.fixture(scope="module")
+def real():
+    return load_config(CONFIG, sections=("sim", "camera", "tracker", "realism", "friction", "jaws"))
+
+
+def _final_error(cfg, seed: int, view: bool) -> tuple[float, float, float]:
+    """A run's worth of frames of a tilted bar (up the bar, back down, then at rest at the goal) at
+    the file's VGA camera: the tracker's final error, the scene's tilt and the tracker's."""
+    sim = dataclasses.replace(cfg.sim, seed=seed)
+    camera = dataclasses.replace(cfg.camera, pixel_noise=0.0)
+    scene = Scene(cfg.bar, cfg.friction, sim, camera, jaws=cfg.jaws, realism=cfg.realism)
+    try:
+        tracker = build_tracker(cfg.bar, cfg.tracker)
+        if view:
+            tracker.view = PinholeView.from_k(scene.cam.K, scene.cam.distance)
+        path = [*np.linspace(0.09, 0.22, 12), *np.linspace(0.22, 0.11, 12), *[0.11] * 4]
+        for k, y in enumerate(path):
+            scene.reset(float(y))
+            frame = scene.render()
+            m = tracker.process(0.016 * k, frame.image).measurement
+            assert m.valid, m.reason
+        prior = tracker.tilt_prior()
+        return m.y - frame.y, scene.tilt, (math.nan if prior is None else -math.asin(prior))
+    finally:
+        scene.close()
+
+
+def test_the_pinhole_model_takes_out_most_of_a_tilted_bars_bias(real):
+    # seeds whose draws tilt the bar about 2.8-3 deg, towards the camera and away from it
+    assert real.tracker.perspective and (real.camera.width, real.camera.height) == (640, 480)
+    plain, pinhole = [], []
+    for seed in (5, 6, 7):
+        e_plain, tilt, _ = _final_error(real, seed, view=False)
+        e_pin, _, told = _final_error(real, seed, view=True)
+        assert abs(math.degrees(tilt)) > 2.5
+        assert told == pytest.approx(tilt, abs=math.radians(1.5))  # camera: top towards it
+        plain.append(abs(e_plain))
+        pinhole.append(abs(e_pin))
+    print(
+        f"|y error| at the goal, plain scale {np.round(np.array(plain) * 1e3, 2)} mm, "
+        f"pinhole {np.round(np.array(pinhole) * 1e3, 2)} mm"
+    )
+    assert min(plain) > 1.2e-3  # the plain scale takes the tilt for a shift of y
+    assert max(pinhole) < 1.0e-3
