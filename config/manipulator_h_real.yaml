@@ -134,5 +134,6 @@
       scale_filter_window: 20
       perspective: true        # the bar tilts in the pads' plane, towards or away from the camera
       tilt_filter_window: 600
+      tilt_std: 0.035          # about 2 deg: the prior; the bars of this file tilt up to 3 deg
       publish_debug_image: false
       reliable_images: true   # lockstep sim: every frame, repeatable under load

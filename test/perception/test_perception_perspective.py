@@ -127,3 +127,45 @@ def test_the_pinhole_model_takes_out_most_of_a_tilted_bars_bias(real):
     )
     assert min(plain) > 1.2e-3  # the plain scale takes the tilt for a shift of y
     assert max(pinhole) < 1.0e-3
+
+
+def _frame(top_y: float, tilt: float, weight: float):
+    from regrasp_perception.estimation import FULL, GraspMeasurement
+
+    return GraspMeasurement(
+        valid=True,
+        y=0.1,
+        scale=600.0,
+        axis=(0.0, -1.0),
+        top=FULL,
+        bottom=FULL,
+        top_centre=(320.0, top_y),
+        tilt=tilt,
+        tilt_weight=weight,
+    )
+
+
+def _tracker(real):
+    tracker = build_tracker(real.bar, real.tracker)
+    tracker.view = PinholeView(fx=500.0, fy=500.0, cx=320.0, cy=240.0, contact_depth=0.8)
+    return tracker
+
+
+def test_a_bar_at_rest_counts_once_towards_the_tilt(real):
+    tracker = _tracker(real)
+    tracker._step(0.0, _frame(100.0, 0.05, 1.0))
+    for k in range(50):  # at rest: the same pixels, the same quantisation error
+        tracker._step(0.01 * (k + 1), _frame(100.3, -0.05, 1.0))
+    assert len(tracker._tilts) == 1
+    tracker._step(0.6, _frame(101.2, -0.05, 1.0))  # moved a pixel: a new place
+    assert len(tracker._tilts) == 2
+    assert tracker.tilt_prior() == pytest.approx(0.0, abs=1e-3)
+
+
+def test_the_tilts_prior_holds_an_upright_bar_where_frames_tell_little(real):
+    strong, weak = _tracker(real), _tracker(real)
+    for k in range(10):
+        strong._step(0.01 * k, _frame(100.0 + 2 * k, 0.04, 1e-2))  # contact far from mid-bar
+        weak._step(0.01 * k, _frame(100.0 + 2 * k, 0.04, 1e-7))  # at mid-bar
+    assert strong.tilt_prior() == pytest.approx(0.04, rel=0.02)
+    assert abs(weak.tilt_prior()) < 0.2 * 0.04

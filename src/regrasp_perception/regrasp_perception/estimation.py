@@ -40,6 +40,13 @@ PARTIAL_TOLERANCE_FRACTION = 0.2
 EDGE_SLICE_PX = 1.0
 # A measured scale this far from the smoothed one means the view changed (not quantisation).
 SCALE_CHANGE_FRACTION = 0.05
+# A frame adds to the tilt's average only once the top marker has moved this far (px) from where
+# the last sample saw it: a bar at rest gives the same pixels, and so the same quantisation error,
+# frame after frame, which would otherwise outweigh every place the bar passed through.
+TILT_SAMPLE_SPACING_PX = 1.0
+# How far a marker centre is off in pixels (binary masks: about a fifth of a pixel to half a pixel),
+# for what one frame's tilt is worth against the tilt's prior.
+CENTRE_NOISE_PX = 0.3
 # y may leave [0, L] by this fraction of L (the jaw marker's width, rounding) before it is refused.
 Y_MARGIN_FRACTION = 0.05
 
@@ -313,6 +320,7 @@ class BarTracker:
         scale_memory: float = 0.5,
         scale_window: int = 1,
         tilt_window: int = 600,
+        tilt_std: float = 0.035,
     ) -> None:
         if not (scale_memory >= 0.0):
             raise ValueError(f"scale_memory must be >= 0 s, got {scale_memory!r}")
@@ -320,6 +328,9 @@ class BarTracker:
             raise ValueError(f"scale_window must be an integer >= 1, got {scale_window!r}")
         if not isinstance(tilt_window, int) or tilt_window < 1:
             raise ValueError(f"tilt_window must be an integer >= 1, got {tilt_window!r}")
+        if not (0.0 < tilt_std < math.pi / 2):
+            raise ValueError(f"tilt_std must be in (0, pi/2) rad, got {tilt_std!r}")
+        self.tilt_std = float(tilt_std)
         self.detector = detector
         self.geometry = geometry
         self.velocity = velocity
@@ -329,24 +340,42 @@ class BarTracker:
         self._scales: deque[float] = deque(maxlen=scale_window)
         self.view: PinholeView | None = None
         self._tilts: deque[tuple[float, float]] = deque(maxlen=tilt_window)
+        self._tilt_sampled_at: tuple[float, float] | None = None  # top centre of the last sample
 
     def reset(self) -> None:
         self._reference = None
         self._scales.clear()
         self._tilts.clear()
+        self._tilt_sampled_at = None
         self.velocity.reset()
 
     def tilt_prior(self) -> float | None:
-        """The averaged tilt of recent frames (None: none told it yet)."""
+        """The tilt of recent frames, each by its weight, drawn towards an upright bar by the
+        prior (tilt_std) as far as the frames tell little (None: no frame has told it yet).
+
+        A frame's weight is the squared slope of its ends' gap in the tilt; its gap is off by
+        about sqrt(2) CENTRE_NOISE_PX, in metres at the contact's depth, so the prior weighs as
+        much as frames of total weight 2 (noise / tilt_std)^2."""
         weight = sum(w for _, w in self._tilts)
         if not weight > 0.0:
             return None
-        return sum(a * w for a, w in self._tilts) / weight
+        prior = 0.0
+        if self.view is not None:
+            noise = CENTRE_NOISE_PX * self.view.contact_depth / self.view.fx
+            prior = 2.0 * (noise / self.tilt_std) ** 2
+        return sum(a * w for a, w in self._tilts) / (weight + prior)
 
     def _scale_prior(self) -> float | None:
         if self.scale_window == 1 or not self._scales:
             return None
         return sum(self._scales) / len(self._scales)
+
+    def _moved_since_tilt_sample(self, top_centre) -> bool:
+        last = self._tilt_sampled_at
+        if last is None or top_centre is None:
+            return True
+        dx, dy = top_centre[0] - last[0], top_centre[1] - last[1]
+        return math.hypot(dx, dy) >= TILT_SAMPLE_SPACING_PX
 
     def _recent_reference(self, t: float) -> ScaleReference | None:
         ref = self._reference
@@ -378,8 +407,9 @@ class BarTracker:
             if prior is not None and abs(m.scale / prior - 1.0) > SCALE_CHANGE_FRACTION:
                 self._scales.clear()  # the view changed: start the smoothing afresh
             self._scales.append(m.scale)
-            if m.tilt_weight > 0.0:
+            if m.tilt_weight > 0.0 and self._moved_since_tilt_sample(m.top_centre):
                 self._tilts.append((m.tilt, m.tilt_weight))
+                self._tilt_sampled_at = m.top_centre
         if not m.scale_from_memory and m.top != HIDDEN and m.bottom != HIDDEN:
             self._reference = ScaleReference(t=t, scale=self._scale_prior() or m.scale, axis=m.axis)
         return TrackerOutput(self.velocity.update(t, m.y), m)

@@ -82,6 +82,7 @@ def build_tracker(bar, tracker) -> BarTracker:
         scale_memory=tracker.scale_memory,
         scale_window=tracker.scale_filter_window,
         tilt_window=tracker.tilt_filter_window,
+        tilt_std=tracker.tilt_std,
     )
 
 

@@ -94,6 +94,15 @@ class Tracker:
         hi=100000,
         default=600,
     )
+    tilt_std: float = spec(
+        "How far a bar is expected to tilt in the hand (pinhole model): the tilt's prior, which "
+        "holds an upright bar where the frames tell little (contact near mid-bar)",
+        unit="rad",
+        lo=0.0,
+        lo_open=True,
+        hi=0.5,
+        default=0.035,
+    )
     top_marker_hsv_lo: list[int] = spec(
         "Top end marker (red) HSV lower bound, OpenCV units (H 0-179; H lo > hi wraps through 0)",
         lo=0,
