@@ -327,3 +327,26 @@ def test_a_late_arm_keeps_the_gripper_still_in_a_downward_slide(tmp_path):
     speeds = np.abs(s.ground_truth.array("gripper_velocity"))[before]
     assert len(speeds) > 100 and np.all(np.isfinite(speeds))
     assert speeds.max() < 0.1, speeds.max()
+
+
+@pytest.mark.slow
+def test_a_bar_tilted_towards_the_camera_is_regrasped_within_the_tolerance():
+    """config/manipulator_h_real.yaml in the simulator, on a draw whose bar tilts 2.95 deg in the
+    pads' plane (sim.seed 7): on the plain pixel scale the tracker reads the nearer end's
+    magnification as about 1.5 mm of y at this goal, and the regrasp ended 2.1 mm off with
+    tracker.perspective false (1.2 mm with it); the pinhole model takes most of it out
+    (docs/perception.md)."""
+    import math
+    import random
+
+    from regrasp_common.config import load_config
+    from regrasp_common.imperfections import draw_world
+    from regrasp_sim.scene import bar_tilt
+
+    real = os.path.join(REPO, "config", "manipulator_h_real.yaml")
+    realism = load_config(real, sections=("realism",)).realism
+    tilt = bar_tilt(draw_world(realism, random.Random("world-7")), 7)
+    assert abs(math.degrees(tilt)) > 2.9
+    with RegraspSession(real, arm="planar3", overrides={"sim": {"sim.seed": 7}}) as s:
+        r = s.regrasp(0.09, 0.11)
+    assert_regrasped(r, 0.11)

@@ -250,6 +250,15 @@ def bar_urdf(bar: Bar, section: str) -> str:
     )
 
 
+def bar_tilt(world, seed: int) -> float:
+    """The run's tilt (rad) of the bar about the jaws' closing axis (gripper y; positive: the top
+    end towards the camera): in the pads' plane, where a clamped round bar can turn and still lie
+    flat on both pads. Its size is the world's draw; its side, towards the camera or away from it,
+    comes from a stream of its own, so the 1-D plant's draws stay as they are."""
+    side = random.Random(f"tilt-side-{seed}").choice((-1.0, 1.0))
+    return side * math.radians(world.tilt_deg)
+
+
 def _camera_only_visuals(urdf: str) -> str:
     """The arm's URDF with visual and collision shapes only on the jaws.
 
@@ -328,11 +337,7 @@ class Scene:
         # the run's draws, from the stream the 1-D plant draws them from for the same seed
         self.world = draw_world(realism, random.Random(f"world-{sim.seed}"))
         self.surface = bar_surface(realism, self.world)
-        # The tilt turns the bar about the jaws' closing axis (gripper y): in the pads' plane, where
-        # a clamped round bar can turn and still lie flat on both pads; towards the camera or away
-        # from it (its own stream: the 1-D draws stay as they are).
-        side = random.Random(f"tilt-side-{sim.seed}").choice((-1.0, 1.0))
-        self.tilt = side * math.radians(self.world.tilt_deg)
+        self.tilt = bar_tilt(self.world, sim.seed)
         self._jaw_spec = jaw_spec(realism)
         self._arm_profile = profile(realism.arm_profile) if realism and realism.arm else None
         # Motion blur: a blurred marker's centroid is where the bar was at the exposure's middle
