@@ -237,3 +237,18 @@ def test_a_false_detection_paints_a_reflection_the_tracker_takes_for_a_marker():
     for _ in range(500):
         both.falsified(frame, BAR.length, BAR.radius)
         assert plain.lost() == both.lost()
+
+
+def test_in_lockstep_each_frame_waits_for_the_tracker_behind_the_frame_before():
+    spec = camera_spec(ALL.only("tracker_time"), 62.5, 0.03, 0.0)
+    assert spec.tracker_time == 0.003
+    lockstep = CameraImperfections(spec, seed=4, tracker_time=True)
+    free = CameraImperfections(spec, seed=4)  # in real time the tracker's own time is real
+    assert lockstep.active and not free.active
+    assert free.tracked(1.0) == 1.0
+    waits = [lockstep.tracked(0.016 * k) - 0.016 * k for k in range(200)]
+    assert min(waits) >= 0.5 * spec.tracker_time and max(waits) <= 1.5 * spec.tracker_time
+    assert np.std(waits) > 0.2 * spec.tracker_time  # 0.5-1.5 of the mean, not a constant
+    # two frames at once: the second waits for the first
+    first = lockstep.tracked(10.0)
+    assert lockstep.tracked(10.0) >= first + 0.5 * spec.tracker_time

@@ -63,23 +63,42 @@ class CameraImperfections:
     drop_rate and a half-normal extra latency of its jitter per frame (frames still reach the
     tracker in order), and false detections: with its false_rate a frame shows a reflection, a disc
     of one marker's colour and size on the bar's image line up to false_spread from that marker,
-    which the tracker cannot tell from the marker. Their own seeded streams, so a run repeats.
-    Latency and pixel noise are the camera section's (the sim node applies their switches), blur
-    the scene's (it renders half an exposure late)."""
+    which the tracker cannot tell from the marker. With `tracker_time` (a lockstep simulation,
+    where the tracker's own time is free: the simulator waits for it) each frame also waits for the
+    tracker as on the 1-D plant: 0.5-1.5 of its tracker_time, behind the frame before it. Their
+    own seeded streams, so a run repeats. Latency and pixel noise are the camera section's (the
+    sim node applies their switches), blur the scene's (it renders half an exposure late)."""
 
-    def __init__(self, spec: CameraSpec, seed: int = 0):
+    def __init__(self, spec: CameraSpec, seed: int = 0, tracker_time: bool = False):
         self.drop_rate = spec.drop_rate
         self.jitter = spec.jitter
         self.false_rate = spec.false_rate
         self.false_spread = spec.false_spread
         self._rng = random.Random(f"camera-{seed}")
         self._false_rng = random.Random(f"camera-false-{seed}")
+        self.tracker_time = spec.tracker_time if tracker_time else 0.0
+        self._tracker_rng = random.Random(f"camera-tracker-{seed}")
+        self._busy_until = -math.inf  # the tracker is busy with the frame before until then
         self.dropped = 0
         self.false_detections = 0
 
     @property
     def active(self) -> bool:
-        return self.drop_rate > 0.0 or self.jitter > 0.0 or self.false_rate > 0.0
+        return (
+            self.drop_rate > 0.0
+            or self.jitter > 0.0
+            or self.false_rate > 0.0
+            or self.tracker_time > 0.0
+        )
+
+    def tracked(self, ready: float) -> float:
+        """When the tracker is done with a frame that reaches it at `ready` (no tracker_time:
+        then)."""
+        if self.tracker_time <= 0.0:
+            return ready
+        start = max(ready, self._busy_until)
+        self._busy_until = start + self.tracker_time * self._tracker_rng.uniform(0.5, 1.5)
+        return self._busy_until
 
     def lost(self) -> bool:
         if self.drop_rate > 0.0 and self._rng.random() < self.drop_rate:

@@ -85,7 +85,10 @@ class SimNode(Node):
             realism=self.realism,
             accel_limit=math.inf if accel_limit is None else accel_limit,
         )
-        self.camera_imperfections = CameraImperfections(spec, self.sim.seed)
+        # in lockstep the simulator waits for the tracker, whose time is then free: add it here
+        self.camera_imperfections = CameraImperfections(
+            spec, self.sim.seed, tracker_time=self.sim.lockstep
+        )
         self.injection = self._declare_injection()
         self._declare_jaw_safe_torque()
         # --inject toss_scale acts in the scene at each release, frame_drop / frame_freeze on the
@@ -305,7 +308,7 @@ class SimNode(Node):
             if imperfect.active:
                 if imperfect.lost():
                     continue
-                ready += imperfect.extra_latency()
+                ready = imperfect.tracked(ready + imperfect.extra_latency())
                 frame = imperfect.falsified(
                     frame, self.scene.bar_cfg.length, self.scene.bar_cfg.radius
                 )
