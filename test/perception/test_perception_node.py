@@ -178,6 +178,10 @@ def test_node_with_the_pinhole_model_waits_for_camera_info_then_measures(ros_con
         info = CameraInfo(width=320, height=240, k=[f, 0.0, 160.0, 0.0, f, 120.0, 0.0, 0.0, 1.0])
         pub = h.probe.create_publisher(CameraInfo, topics.CAMERA_INFO, qos.SENSOR_PUBLISHER)
         h._spin_until(lambda: pub.get_subscription_count() > 0)
+        pub.publish(CameraInfo(width=320, height=240))  # uncalibrated: K all zeros
+        h._spin_until(lambda: "unusable" in h.node.view_fault)
+        s = h.send(image_msg(scene_at(0.1), 3.005))
+        assert not s.valid and "K unusable" in s.reason and "fx" in s.reason
         pub.publish(info)
         h._spin_until(lambda: h.node.tracker.view is not None)
         assert h.node.tracker.view.fx == f and h.node.tracker.view.contact_depth == depth

@@ -95,6 +95,7 @@ class TrackerNode(Node):
         # The pinhole model needs the camera's intrinsics (camera_info) and its mount: the contact
         # point's depth, which the robot description derives from the camera section.
         self.contact_depth = math.nan
+        self.view_fault = "no camera_info yet: the pinhole model needs K"
         if self.config.perspective:
             cam = declare_section(self, "camera")
             self.contact_depth = camera_distance(
@@ -136,11 +137,12 @@ class TrackerNode(Node):
             try:
                 view = PinholeView.from_k(msg.k, self.contact_depth)
             except ValueError as exc:
-                self.get_logger().error(
-                    f"camera_info K unusable for the pinhole model: {exc}",
-                    throttle_duration_sec=LOG_THROTTLE_S,
-                )
+                # an uncalibrated camera: no y until it is (or tracker.perspective false)
+                self.view_fault = f"camera_info K unusable for the pinhole model: {exc}"
+                self.tracker.view = None
+                self.get_logger().error(self.view_fault, throttle_duration_sec=LOG_THROTTLE_S)
                 return
+            self.view_fault = ""
             if view != self.tracker.view:
                 self.tracker.view = view
 
@@ -167,7 +169,7 @@ class TrackerNode(Node):
             if self.image_size is None:
                 self.image_size = (msg.width, msg.height)
             if self.config.perspective and self.tracker.view is None:
-                out = self.tracker.lost(t, "no camera_info yet: the pinhole model needs K")
+                out = self.tracker.lost(t, self.view_fault)
             else:
                 out = self.tracker.process(t, rgb)
         e = out.estimate
