@@ -370,6 +370,14 @@ class BarTracker:
             return None
         return sum(self._scales) / len(self._scales)
 
+    def _tilt_for_y(self) -> float | None:
+        """The tilt y is solved with: the average, or before any frame has told it the prior's
+        upright bar (a first frame near mid-bar could say anything)."""
+        if self.view is None:
+            return None
+        tilt = self.tilt_prior()
+        return 0.0 if tilt is None else tilt
+
     def _moved_since_tilt_sample(self, top_centre) -> bool:
         last = self._tilt_sampled_at
         if last is None or top_centre is None:
@@ -391,7 +399,7 @@ class BarTracker:
             self._recent_reference(t),
             self._scale_prior(),
             self.view,
-            self.tilt_prior() if self.view is not None else None,
+            self._tilt_for_y(),
         )
         return self._step(t, m)
 
