@@ -133,11 +133,12 @@ def test_gripper_driver_on_any_force_command(gripper_driver, forces):
     d.torque_pub.msgs.clear()
 
 
-@pytest.fixture(scope="module")
-def tracker(ctx):
+@pytest.fixture(scope="module", params=[False, True], ids=["plain", "pinhole"])
+def tracker(ctx, request):
     from regrasp_perception.tracker_node import TrackerNode
 
-    node = _build(ctx, TrackerNode)
+    # the pinhole model reads camera_info's K: any K must leave it without a view or a sound one
+    node = _build(ctx, TrackerNode, **{"tracker.perspective": request.param})
     node.state_pub = Capture()
     yield node
     node.destroy_node()
@@ -193,8 +194,11 @@ def test_tracker_on_any_image_and_camera_info(tracker, msgs):
     assert len(out) == images_in  # one state per image, valid or not: never silence
     for s in out:
         assert not s.valid or finite(s.y, s.y_dot)
+    view = tracker.tracker.view
+    assert view is None or finite(view.fx, view.fy, view.cx, view.cy) and min(view.fx, view.fy) > 0
     tracker.camera_info = None  # the next example starts without a camera size
     tracker.image_size = None
+    tracker.tracker.view = None
 
 
 def test_tracker_refuses_an_image_of_another_size(tracker):
