@@ -334,7 +334,7 @@ def test_a_bar_tilted_towards_the_camera_is_regrasped_within_the_tolerance():
     """config/manipulator_h_real.yaml in the simulator, on a draw whose bar tilts 2.95 deg in the
     pads' plane (sim.seed 7): on the plain pixel scale the tracker reads the nearer end's
     magnification as about 1.5 mm of y at this goal, and the regrasp ended 2.1 mm off with
-    tracker.perspective false (1.2 mm with it); the pinhole model takes most of it out
+    tracker.perspective false (0.9 mm with it); the pinhole model takes most of it out
     (docs/perception.md)."""
     import math
     import random
