@@ -71,6 +71,46 @@ def test_iiwa_frame_and_pixel_noise():
     )
     noisy = render_bar_frame(BAR, Camera(pixel_noise=5.0), 0.2, sim=Sim(arm="iiwa", seed=3))
     diff = noisy.image.astype(float) - clean.image.astype(float)
-    assert 3.0 < diff.std() < 7.0
+    # the noise is on the rendered strip around the bar and pads (the background cannot pass a
+    # marker's HSV box with it or without it)
+    cols = np.flatnonzero(np.any(diff != 0.0, axis=(0, 2)))
+    strip = diff[:, cols.min() : cols.max() + 1]
+    assert 3.0 < strip.std() < 7.0
+    assert 20 < strip.shape[1] < noisy.image.shape[1] // 2
     again = render_bar_frame(BAR, Camera(pixel_noise=5.0), 0.2, sim=Sim(arm="iiwa", seed=3))
     np.testing.assert_array_equal(noisy.image, again.image)
+
+
+@pytest.mark.parametrize("size", [(320, 240), (640, 480)])
+def test_the_rendered_strip_is_the_whole_image_pixel_for_pixel(size):
+    # The scene renders only the columns that can show the bar and the pads: the same image as
+    # rendering them all, for the bar anywhere, the jaws closed or open, tilted and free bars.
+    import pybullet as pb
+
+    from regrasp_common.config import Friction
+    from regrasp_common.sections.realism import Realism
+    from regrasp_sim.scene import Scene
+
+    w, h = size
+    camera = Camera(width=w, height=h, pixel_noise=0.0)
+    friction = Friction(mu=0.85, nu=0.8, epsilon=0.005)
+    tilted = Realism(arm_profile="manipulator_h").only("bar_tilt")
+    cases = [(Sim(), None), (Sim(seed=7), tilted), (Sim(bar_guided=False), None)]
+    narrow = 0
+    for sim, realism in cases:
+        scene = Scene(BAR, friction, sim, camera, realism=realism)
+        try:
+            for y in (0.0, 0.13, 0.27, 0.4):
+                scene.reset(y)
+                for opened in (False, True):
+                    if opened:  # the jaws fully open (joint 0), as in free flight
+                        for j in scene.h.jaw_idx:
+                            pb.resetJointState(scene.h.arm, j, 0.0, physicsClientId=scene._cid)
+                    c0, c1 = scene._content_columns(scene.marker_pixels())
+                    narrow += c1 - c0 < w // 2
+                    strip = scene.render().image
+                    whole = scene.render(columns=(0, w)).image
+                    assert np.array_equal(strip, whole), (sim, y, opened, (c0, c1))
+        finally:
+            scene.close()
+    assert narrow == 2 * 4 * len(cases)  # and the strip is narrow: the point of it

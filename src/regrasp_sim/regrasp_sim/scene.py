@@ -147,10 +147,20 @@ class CameraModel:
         depth = self.distance - x
         return np.array([self.cx + self.fx * y / depth, self.cy - self.fy * z / depth])
 
-    def projection_matrix(self) -> list[float]:
-        return pb.computeProjectionMatrixFOV(
-            self.fov_deg, self.width / self.height, self.near, self.far
-        )
+    def projection_matrix(self, columns: tuple[int, int] | None = None) -> list[float]:
+        """The OpenGL projection of the whole image, or of the sub-window of pixel columns
+        [c0, c1): the whole frustum cut at those columns, so that each pixel samples the scene
+        where it does in the whole image."""
+        if columns is None or columns == (0, self.width):
+            return pb.computeProjectionMatrixFOV(
+                self.fov_deg, self.width / self.height, self.near, self.far
+            )
+        c0, c1 = columns
+        top = self.near * math.tan(math.radians(self.fov_deg) / 2.0)
+        right = top * self.width / self.height
+        left_c = -right + 2.0 * right * c0 / self.width
+        right_c = -right + 2.0 * right * c1 / self.width
+        return pb.computeProjectionMatrix(left_c, right_c, -top, top, self.near, self.far)
 
 
 def camera_model(bar: Bar, camera: Camera, jaw: JawGeometry = DEFAULT_JAW) -> CameraModel:
@@ -794,19 +804,43 @@ class Scene:
             contact=self.cam.project([self.jaw.pad_depth / 2.0, 0.0, 0.0]),
         )
 
-    def render(self) -> CameraFrame:
-        """An rgb8 image from the eye-in-hand camera (TinyRenderer, flat colours, no shadows)."""
+    def _content_columns(self, markers: MarkerPixels) -> tuple[int, int]:
+        """The pixel columns [c0, c1) that can show anything: the bar between its end markers
+        and the pads, open as far as they go, with a margin of the bar's width; the rest of the
+        image is background (only the pads and the bar have visuals, and the far plane lies just
+        behind the pads)."""
+        cam, jaw = self.cam, self.jaw
+        half = jaw.open_half_width + jaw.pad_thickness
+        us = [float(markers.top[0]), float(markers.bottom[0])]
+        for side in (-1.0, 1.0):
+            for z in (-jaw.pad_height / 2.0, jaw.pad_height / 2.0):
+                us.append(float(cam.project([jaw.pad_depth / 2.0, side * half, z])[0]))
+        if not all(math.isfinite(u) for u in us):
+            return 0, cam.width
+        margin = 2.0 + 4.0 * self.bar_cfg.radius * cam.fx / cam.distance
+        c0 = max(int(math.floor(min(us) - margin)), 0)
+        c1 = min(int(math.ceil(max(us) + margin)) + 1, cam.width)
+        return (c0, c1) if c0 < c1 else (0, cam.width)
+
+    def render(self, columns: tuple[int, int] | None = None) -> CameraFrame:
+        """An rgb8 image from the eye-in-hand camera (TinyRenderer, flat colours, no shadows).
+
+        Only the columns that can show something are rendered (`_content_columns`; `columns`:
+        these instead, (0, width) the whole image), pixel for pixel as in the whole image: the
+        renderer's cost goes with the pixels, and the bar takes a narrow strip of them."""
         c = self._cid
+        markers = self.marker_pixels()
+        c0, c1 = columns if columns is not None else self._content_columns(markers)
         pc, orn = self._contact_pose()
         R = np.reshape(pb.getMatrixFromQuaternion(orn), (3, 3))
         eye = pc + R[:, 0] * self.cam.distance
         view = pb.computeViewMatrix(eye.tolist(), pc.tolist(), R[:, 2].tolist(), physicsClientId=c)
         # Ambient light only: every surface shows its exact colour, as the marker convention needs.
         _, _, rgba, depth, _ = pb.getCameraImage(
-            self.cam.width,
+            c1 - c0,
             self.cam.height,
             view,
-            self.cam.projection_matrix(),
+            self.cam.projection_matrix((c0, c1)),
             shadow=0,
             lightAmbientCoeff=1.0,
             lightDiffuseCoeff=0.0,
@@ -816,21 +850,26 @@ class Scene:
             physicsClientId=c,
         )
         shape = (self.cam.height, self.cam.width)
-        rgba = np.reshape(np.asarray(rgba, dtype=np.uint8), shape + (4,))
+        strip = (self.cam.height, c1 - c0)
+        rgba = np.reshape(np.asarray(rgba, dtype=np.uint8), strip + (4,))
         # Dark background: start from it and copy only the rendered pixels (few: tight framing);
         # nothing rendered has depth 1 (the far plane).
         if self._background is None or self._background.shape[:2] != shape:
             self._background = np.empty(shape + (3,), dtype=np.uint8)
             self._background[:] = BACKGROUND_RGB
         img = self._background.copy()
-        covered = np.reshape(np.asarray(depth, dtype=np.float32), shape + (1,)) < 1.0
-        np.copyto(img, rgba[:, :, :3], where=covered)  # no index arrays: a masked copy
+        covered = np.reshape(np.asarray(depth, dtype=np.float32), strip + (1,)) < 1.0
+        np.copyto(img[:, c0:c1], rgba[:, :, :3], where=covered)  # no index arrays: a masked copy
         if self.camera_cfg.pixel_noise > 0.0:
+            # On the rendered strip only: drawing it for every pixel of a VGA frame took 12 ms, and
+            # the dark background cannot reach any marker's saturation or value with it.
+            part = img[:, c0:c1]
             noise = (
-                self._rng.standard_normal(img.shape, dtype=np.float32) * self.camera_cfg.pixel_noise
+                self._rng.standard_normal(part.shape, dtype=np.float32)
+                * self.camera_cfg.pixel_noise
             )
-            img = np.clip(img + noise, 0, 255).astype(np.uint8)
-        return CameraFrame(img, self.time, self.marker_pixels(), self._y_and_rate()[0])
+            img[:, c0:c1] = np.clip(part + noise, 0, 255).astype(np.uint8)
+        return CameraFrame(img, self.time, markers, self._y_and_rate()[0])
 
 
 def render_bar_frame(
