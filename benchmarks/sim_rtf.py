@@ -2,7 +2,10 @@
 
 Runs the paper's scene (planar arm, 0.4 m bar clamped, arm holding, 1 ms physics step and control
 period) for a stretch of sim time in one process on one core and prints sim time / wall time.
-The last line is a JSON object: rtf_physics, rtf_camera_320x240, rtf_camera_640x480.
+With the camera, the scene renders the strip of columns that can show the bar and the pads; the
+same run with whole frames rendered (`_whole`) is the baseline, and the ratio is printed.
+The last line is a JSON object: rtf_physics, rtf_camera_320x240, rtf_camera_640x480 and their
+`_whole` baselines.
 
     .venv/bin/python benchmarks/sim_rtf.py [--seconds 2.0] [--arm planar3]
 """
@@ -20,7 +23,7 @@ BAR = Bar(length=0.4, mass=0.156, radius=0.01)
 FRICTION = Friction(mu=0.85, nu=0.8, epsilon=0.005)
 
 
-def rtf(seconds: float, arm: str, camera: Camera) -> float:
+def rtf(seconds: float, arm: str, camera: Camera, whole: bool = False) -> float:
     sim = Sim(arm=arm)
     scene = Scene(BAR, FRICTION, sim, camera)
     try:
@@ -36,7 +39,7 @@ def rtf(seconds: float, arm: str, camera: Camera) -> float:
             scene.joint_state()
             scene.ground_truth()
             if camera.enabled and k % every == 0:
-                scene.render()
+                scene.render(columns=(0, camera.width) if whole else None)
         wall = time.perf_counter() - start
         return periods * sim.control_period / wall
     finally:
@@ -48,13 +51,16 @@ def main() -> int:
     ap.add_argument("--seconds", type=float, default=2.0, help="sim time per case, s")
     ap.add_argument("--arm", default="planar3", choices=["planar3", "iiwa"])
     a = ap.parse_args()
-    out = {
-        "rtf_physics": rtf(a.seconds, a.arm, Camera(enabled=False)),
-        "rtf_camera_320x240": rtf(a.seconds, a.arm, Camera(width=320, height=240, rate=200.0)),
-        "rtf_camera_640x480": rtf(a.seconds, a.arm, Camera(width=640, height=480, rate=200.0)),
-    }
+    out = {"rtf_physics": rtf(a.seconds, a.arm, Camera(enabled=False))}
+    for w, h in ((320, 240), (640, 480)):
+        cam = Camera(width=w, height=h, rate=200.0)
+        out[f"rtf_camera_{w}x{h}"] = rtf(a.seconds, a.arm, cam)
+        out[f"rtf_camera_{w}x{h}_whole"] = rtf(a.seconds, a.arm, cam, whole=True)
     for k, v in out.items():
-        print(f"{k:22s} {v:8.2f} x real time ({a.arm}, {a.seconds} s of sim time)")
+        print(f"{k:28s} {v:8.2f} x real time ({a.arm}, {a.seconds} s of sim time)")
+    for w, h in ((320, 240), (640, 480)):
+        ratio = out[f"rtf_camera_{w}x{h}"] / out[f"rtf_camera_{w}x{h}_whole"]
+        print(f"strip against whole frames at {w}x{h}: {ratio:.2f} x faster")
     print(json.dumps({k: round(v, 3) for k, v in out.items()}))
     return 0
 
