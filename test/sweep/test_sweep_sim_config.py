@@ -37,3 +37,30 @@ def test_a_timeout_is_a_timeout():
     assert failure_reason(row) == "sim_timeout"
     crash = dict(row, outcome="ERROR", reason="exception: RuntimeError('boom')")
     assert failure_reason(crash) == "worker_error"
+
+
+def test_a_simulated_rows_world_is_the_scenes_draw_of_its_seed():
+    import math
+
+    from regrasp_bringup.sweep.workers import sim_world_columns
+    from regrasp_common.config import Friction, Jaws, Sim
+    from regrasp_sim.scene import Scene
+
+    cfg = load_config(os.path.join(CONFIG_DIR, "manipulator_h_real.yaml"))
+    row = sim_world_columns(cfg, 7)
+    assert set(row) == {"arm_gain", "tilt_deg", "friction_phase", "tilt_signed_deg"}
+    scene = Scene(
+        cfg.bar,
+        Friction(mu=0.4, nu=0.39, epsilon=0.005),
+        Sim(seed=7),
+        cfg.camera,
+        jaws=Jaws(),
+        realism=cfg.realism,
+    )
+    try:
+        assert row["arm_gain"] == scene.world.arm_gain != 1.0
+        assert row["tilt_deg"] == scene.world.tilt_deg > 2.9
+        assert row["tilt_signed_deg"] == math.degrees(scene.tilt)
+        assert abs(row["tilt_signed_deg"]) == row["tilt_deg"]
+    finally:
+        scene.close()

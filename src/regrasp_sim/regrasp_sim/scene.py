@@ -260,6 +260,12 @@ def bar_urdf(bar: Bar, section: str) -> str:
     )
 
 
+def world_of(realism, seed: int):
+    """The run's draws (arm gain, tilt, friction phase) for `sim.seed`: those of the 1-D plant
+    for the same seed, from the same stream."""
+    return draw_world(realism, random.Random(f"world-{seed}"))
+
+
 def bar_tilt(world, seed: int) -> float:
     """The run's tilt (rad) of the bar about the jaws' closing axis (gripper y; positive: the top
     end towards the camera): in the pads' plane, where a clamped round bar can turn and still lie
@@ -345,7 +351,7 @@ class Scene:
             )
         self.realism = realism
         # the run's draws, from the stream the 1-D plant draws them from for the same seed
-        self.world = draw_world(realism, random.Random(f"world-{sim.seed}"))
+        self.world = world_of(realism, sim.seed)
         self.surface = bar_surface(realism, self.world)
         self.tilt = bar_tilt(self.world, sim.seed)
         self._jaw_spec = jaw_spec(realism)

@@ -300,8 +300,18 @@ def _sim_session(job: Job, draw: Draw, controller: str):
     return _SIM["session"]
 
 
+def sim_world_columns(cfg, seed: int) -> dict:
+    """What a simulated run draws from its seed: the 1-D plant's columns (arm gain, tilt,
+    friction phase) and the tilt with its side (positive: the top end towards the camera)."""
+    from regrasp_sim.scene import bar_tilt, world_of
+
+    world = world_of(cfg.realism, seed)
+    return {**world.as_row(), "tilt_signed_deg": math.degrees(bar_tilt(world, seed))}
+
+
 def run_sim_draw(job: Job, draw: Draw) -> list[dict]:
     rows = []
+    world = sim_world_columns(_model_config(job), draw.seed)
     for c in job.controllers:
         t0 = time.perf_counter()
         try:
@@ -324,6 +334,7 @@ def run_sim_draw(job: Job, draw: Draw) -> list[dict]:
                     outcome="TIMEOUT" if timeout else "ERROR",
                     reason=f"timeout: {exc}" if timeout else f"exception: {exc!r}",
                     wall_s=time.perf_counter() - t0,
+                    **world,
                 )
             )
             continue
@@ -340,6 +351,7 @@ def run_sim_draw(job: Job, draw: Draw) -> list[dict]:
                 reason=r.reason,
                 wall_s=r.wall_time_s,
                 action_success=r.action_success,
+                **world,
             )
         )
     return with_time_ratio(rows, _model_config(job), draw)
