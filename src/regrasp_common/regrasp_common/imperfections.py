@@ -49,6 +49,12 @@ class CameraSpec:
                 raise ValueError(f"camera {k} = {v!r} must be in [0, 1)")
 
 
+def tracker_done(ready: float, busy_until: float, mean: float, rng) -> float:
+    """When a tracker that takes 0.5-1.5 of `mean` per frame is done with a frame reaching it at
+    `ready`, while busy with the frame before until `busy_until` (frames queue behind it)."""
+    return max(ready, busy_until) + mean * rng.uniform(0.5, 1.5)
+
+
 class CameraFrames:
     """Frames of one camera over a run: feed the true y every control period with `observe(t, y)`,
     take the frames due with `delivered(t)` -> [(stamp, y_measured)], in stamp order."""
@@ -99,8 +105,7 @@ class CameraFrames:
             if s.jitter > 0.0:
                 ready += abs(rng.gauss(0.0, s.jitter))
             if s.tracker_time > 0.0:
-                start = max(ready, self._busy_until)
-                ready = start + s.tracker_time * rng.uniform(0.5, 1.5)
+                ready = tracker_done(ready, self._busy_until, s.tracker_time, rng)
                 self._busy_until = ready
             if self._pending and ready < self._pending[-1][0]:
                 ready = self._pending[-1][0]  # delivered in order
@@ -286,6 +291,7 @@ __all__ = [
     "BarSurface",
     "World",
     "draw_world",
+    "tracker_done",
     "camera_spec",
     "jaw_spec",
     "bar_surface",

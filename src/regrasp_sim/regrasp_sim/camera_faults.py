@@ -13,7 +13,7 @@ import random
 
 import numpy as np
 
-from regrasp_common.imperfections import CameraSpec
+from regrasp_common.imperfections import CameraSpec, tracker_done
 from regrasp_common.inject import FRAME_FREEZE_S, SimInjection
 from regrasp_sim.scene import (
     BOTTOM_MARKER_RGB,
@@ -96,8 +96,9 @@ class CameraImperfections:
         then)."""
         if self.tracker_time <= 0.0:
             return ready
-        start = max(ready, self._busy_until)
-        self._busy_until = start + self.tracker_time * self._tracker_rng.uniform(0.5, 1.5)
+        self._busy_until = tracker_done(
+            ready, self._busy_until, self.tracker_time, self._tracker_rng
+        )
         return self._busy_until
 
     def lost(self) -> bool:
