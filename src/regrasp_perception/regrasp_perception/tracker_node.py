@@ -143,8 +143,7 @@ class TrackerNode(Node):
                 self.get_logger().error(self.view_fault, throttle_duration_sec=LOG_THROTTLE_S)
                 return
             self.view_fault = ""
-            if view != self.tracker.view:
-                self.tracker.view = view
+            self.tracker.view = view
 
     def on_image(self, msg: Image) -> None:
         start = time.perf_counter()

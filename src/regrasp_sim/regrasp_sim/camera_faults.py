@@ -118,12 +118,13 @@ class CameraImperfections:
         offset = self._false_rng.uniform(-self.false_spread, self.false_spread)
         mk = frame.markers
         axis = np.asarray(mk.top, float) - np.asarray(mk.bottom, float)
-        scale = float(np.hypot(*axis)) / bar_length  # px per metre along the bar
-        if not scale > 0.0:
+        span = float(np.hypot(*axis))  # px from the bottom end to the top end
+        if not span > 0.0:
             return frame
+        scale = span / bar_length  # px per metre along the bar
         place = (mk.top, mk.bottom, mk.contact)[which]
         colour = (TOP_MARKER_RGB, BOTTOM_MARKER_RGB, CONTACT_MARKER_RGB)[which]
-        centre = np.asarray(place, float) + offset * scale * axis / float(np.hypot(*axis))
+        centre = np.asarray(place, float) + offset * scale * axis / span
         self.false_detections += 1
         image = paint_disc(frame.image.copy(), centre, bar_radius * scale, colour)
         return CameraFrame(image, frame.stamp, frame.markers, frame.y)

@@ -374,6 +374,14 @@ class Scene:
         else:
             self.start_pose = np.array(START_POSE[sim.arm], dtype=float)
         self.cam = camera_model(bar, camera, self.jaw)
+        # the columns of the pads' outer corners, open as far as they go: the camera rides on the
+        # hand, so they stay where they are in the image (the bar's end markers do not)
+        half = self.jaw.open_half_width + self.jaw.pad_thickness
+        self._pad_columns = [
+            float(self.cam.project([self.jaw.pad_depth / 2.0, side * half, z])[0])
+            for side in (-1.0, 1.0)
+            for z in (-self.jaw.pad_height / 2.0, self.jaw.pad_height / 2.0)
+        ]
         self._tmp = tempfile.TemporaryDirectory(prefix="regrasp_sim_")
         self._urdf = str(Path(self._tmp.name) / "arm.urdf")
         Path(self._urdf).write_text(_camera_only_visuals(urdf_path(sim.arm, self.jaw).read_text()))
@@ -815,12 +823,8 @@ class Scene:
         and the pads, open as far as they go, with a margin of the bar's width; the rest of the
         image is background (only the pads and the bar have visuals, and the far plane lies just
         behind the pads)."""
-        cam, jaw = self.cam, self.jaw
-        half = jaw.open_half_width + jaw.pad_thickness
-        us = [float(markers.top[0]), float(markers.bottom[0])]
-        for side in (-1.0, 1.0):
-            for z in (-jaw.pad_height / 2.0, jaw.pad_height / 2.0):
-                us.append(float(cam.project([jaw.pad_depth / 2.0, side * half, z])[0]))
+        cam = self.cam
+        us = [float(markers.top[0]), float(markers.bottom[0]), *self._pad_columns]
         if not all(math.isfinite(u) for u in us):
             return 0, cam.width
         margin = 2.0 + 4.0 * self.bar_cfg.radius * cam.fx / cam.distance
