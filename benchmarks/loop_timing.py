@@ -5,7 +5,11 @@ ratios against a plain rclpy publisher/subscriber pair measured in the same run.
 
 1. Baseline: two processes, a publisher of a small message at the control rate and a subscriber,
    EventsExecutor each (as the graph's nodes in real time): CPU per message of each process, and
-   the hop's latency on the wall clock (the publisher's system time carried in the message).
+   the hop's latency on the wall clock (the publisher's system time carried in the message); and a
+   third process with a bare timer at that rate (the CPU of one wake-up).
+   From these, the loop's floor: the cores that the control loop's own messages need at the rate
+   (LOOP_MESSAGES, each a publish in one process and a delivery in another, plus the arm driver's
+   tick), before any physics, rendering, tracking or recording.
 2. The graph in real time (`regrasp demo --real-time`'s way: one process per node on the system
    clock, the simulator free-running at real-time factor 1), one regrasp of the config's task with
    the recorder and the client in this process. CPU of each node's process over the regrasp (from
@@ -28,6 +32,10 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 TOPIC = "/loop_timing/baseline"
+# The messages of one control period that no real-time graph of this design can do without:
+# joint states -> arm controller, gripper state -> supervisor, acceleration -> arm controller,
+# normal force -> gripper driver, joint commands -> arm driver, jaw torques -> gripper.
+LOOP_MESSAGES = 6
 CLK_TCK = os.sysconf("SC_CLK_TCK")
 
 
@@ -59,7 +67,9 @@ def _role(role: str, rate: float, seconds: float) -> None:
     ex = EventsExecutor()
     ex.add_node(node)
     lat: list[float] = []
-    if role == "pub":
+    if role == "tick":
+        node.create_timer(1.0 / rate, lambda: None, clock=Clock(clock_type=ClockType.STEADY_TIME))
+    elif role == "pub":
         pub = node.create_publisher(Float64MultiArray, TOPIC, qos.CONTROL)
         node.create_timer(
             1.0 / rate,
@@ -75,7 +85,7 @@ def _role(role: str, rate: float, seconds: float) -> None:
     cpu0 = None
     while time.monotonic() < end:
         ex.spin_once(timeout_sec=0.05)
-        if cpu0 is None and (role == "pub" or lat):
+        if cpu0 is None and (role != "sub" or lat):
             cpu0, t0, n0 = cpu_seconds(), time.monotonic(), len(lat)
     cpu = cpu_seconds() - cpu0
     wall = time.monotonic() - t0
@@ -113,13 +123,33 @@ def baseline(rate: float, seconds: float) -> dict:
     )
     pub_out = json.loads(pub.communicate(timeout=seconds + 60)[0].splitlines()[-1])
     sub_out = json.loads(sub.communicate(timeout=seconds + 60)[0].splitlines()[-1])
-    return {
+    tick = subprocess.run(
+        me + ["tick", "--rate", str(rate), "--seconds", str(seconds)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=seconds + 60,
+    )
+    tick_out = json.loads(tick.stdout.splitlines()[-1])
+    out = {
         "pub_cpu_per_msg_us": 1e6 * pub_out["cpu_s"] / max(pub_out["messages"], 1),
         "sub_cpu_per_msg_us": 1e6 * sub_out["cpu_s"] / max(sub_out["messages"], 1),
+        "tick_cpu_us": 1e6 * tick_out["cpu_s"] / max(tick_out["messages"], 1),
         "hop_p50_ms": sub_out.get("hop_p50_ms"),
         "hop_p99_ms": sub_out.get("hop_p99_ms"),
         "messages": sub_out["messages"],
     }
+    out["loop_floor_cores"] = loop_floor_cores(out, rate)
+    return out
+
+
+def loop_floor_cores(base: dict, rate: float) -> float:
+    """Cores the loop's own messages need at `rate`: LOOP_MESSAGES publishes (the publisher's CPU
+    per message less its timer's wake-up: in the loop a callback publishes) and deliveries, plus
+    one tick of the arm driver per period."""
+    publish = max(base["pub_cpu_per_msg_us"] - base["tick_cpu_us"], 0.0)
+    per_period_us = LOOP_MESSAGES * (publish + base["sub_cpu_per_msg_us"]) + base["tick_cpu_us"]
+    return rate * per_period_us * 1e-6
 
 
 # --- the graph in real time ------------------------------------------------------------------
@@ -183,24 +213,42 @@ def main() -> int:
     ap.add_argument("--config", default=str(REPO / "config" / "sim_paper.yaml"))
     ap.add_argument("--arm", default=None)
     ap.add_argument("--baseline-s", type=float, default=3.0)
-    ap.add_argument("--role", choices=("pub", "sub"), help=argparse.SUPPRESS)
-    ap.add_argument("--rate", type=float, default=1000.0, help=argparse.SUPPRESS)
+    ap.add_argument(
+        "--floor-only", action="store_true", help="the baseline and the loop's floor, no regrasp"
+    )
+    ap.add_argument(
+        "--rate",
+        type=float,
+        default=None,
+        help="rate of the baseline and the floor, Hz (default: the config's loop.control_rate)",
+    )
+    ap.add_argument("--role", choices=("pub", "sub", "tick"), help=argparse.SUPPRESS)
     ap.add_argument("--seconds", type=float, default=3.0, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.role:
-        _role(args.role, args.rate, args.seconds)
+        _role(args.role, args.rate or 1000.0, args.seconds)
         return 0
     from regrasp_common.config import load_config
 
-    rate = load_config(args.config).loop.control_rate
+    rate = args.rate or load_config(args.config).loop.control_rate
     print(f"load average before: {load()}", flush=True)
     base = baseline(rate, args.baseline_s)
     print(
         f"baseline rclpy pair at {rate:g} Hz: publisher {base['pub_cpu_per_msg_us']:.1f} us CPU "
-        f"per message, subscriber {base['sub_cpu_per_msg_us']:.1f} us, hop p50 "
-        f"{base['hop_p50_ms']:.3f} ms p99 {base['hop_p99_ms']:.3f} ms (load {load()})",
+        f"per message, subscriber {base['sub_cpu_per_msg_us']:.1f} us, a bare timer "
+        f"{base['tick_cpu_us']:.1f} us per tick, hop p50 {base['hop_p50_ms']:.3f} ms p99 "
+        f"{base['hop_p99_ms']:.3f} ms (load {load()})",
         flush=True,
     )
+    print(
+        f"the loop's floor at {rate:g} Hz: {LOOP_MESSAGES} messages per period across processes "
+        f"and the driver's tick need {base['loop_floor_cores']:.2f} cores of this host's "
+        f"{os.cpu_count()}, before physics, rendering, tracking and recording",
+        flush=True,
+    )
+    if args.floor_only:
+        print(json.dumps({"load": load(), "rate": rate, "baseline": base}, default=float))
+        return 0
     run = graph_run(args.config, args.arm)
     ref = base["sub_cpu_per_msg_us"]
     print(

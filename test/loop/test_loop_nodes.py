@@ -209,3 +209,21 @@ def test_gripper_driver_torques_saturation_rejection_and_hold(ros_context):
     tau, st = command(0.0)
     assert tau == [0.0, 0.0] and not st.holding_on_silence
     rig.close()
+
+
+def test_real_time_slows_the_gripper_drivers_hold_stream_only_on_the_wall_clock():
+    # In lockstep the simulator waits for the hold stream every period; on the wall clock nothing
+    # waits, so it only has to notice the silence in time (each tick is a wake-up).
+    from regrasp_bringup.graph import REAL_TIME_HOLD_PERIOD_S, node_parameters
+    from regrasp_control.gripper_driver_node import HOLD_PERIOD_S, SILENCE_TIMEOUT_S
+
+    lockstep = node_parameters("gripper_driver", "planar3", None)
+    real_time = node_parameters("gripper_driver", "planar3", None, real_time=True)
+    assert "hold_period" not in lockstep
+    assert real_time["hold_period"] == REAL_TIME_HOLD_PERIOD_S
+    assert HOLD_PERIOD_S < REAL_TIME_HOLD_PERIOD_S <= SILENCE_TIMEOUT_S / 2
+    # A user's override still wins.
+    mine = node_parameters(
+        "gripper_driver", "planar3", {"gripper_driver": {"hold_period": 0.002}}, real_time=True
+    )
+    assert mine["hold_period"] == 0.002

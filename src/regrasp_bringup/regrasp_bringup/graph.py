@@ -121,6 +121,10 @@ def arm_of(config_path: str | Path, arm: str | None) -> str:
 # Ground truth is for the observer and the recorder only: in real time 200 Hz of it (a drop, a
 # change of in_jaws, goes out at once), not one message per control period.
 REAL_TIME_GROUND_TRUTH_RATE = 200.0
+# The gripper driver's hold stream: in lockstep it must send every period (the simulator waits for
+# it), on the wall clock nothing waits and the jaws keep their last command, so it need only notice
+# the silence; every timer tick costs a wake-up (about 0.1 ms of CPU on a 2-core host).
+REAL_TIME_HOLD_PERIOD_S = 0.01
 
 
 def real_time_parameters(name: str) -> dict[str, Any]:
@@ -138,6 +142,8 @@ def real_time_parameters(name: str) -> dict[str, Any]:
         )
     if name == "tracker":
         params["tracker.reliable_images"] = False
+    if name == "gripper_driver":
+        params["hold_period"] = REAL_TIME_HOLD_PERIOD_S
     return params
 
 
