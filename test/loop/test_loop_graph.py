@@ -122,3 +122,40 @@ def test_gripper_driver_holds_on_silence_under_either_executor(ros_context, exec
         graph.executor.remove_node(rig)
         rig.destroy_node()
         graph.shutdown()
+
+
+@pytest.mark.parametrize("executor", ["single", "events"])
+def test_an_in_process_graph_takes_sim_time_from_one_clock_subscription(ros_context, executor):
+    # One /clock callback per period for the process, not one per node: every node's clock still
+    # follows the simulator's, a node added later (the session's recorder) joins it, and a node on
+    # the wall clock is left alone.
+    graph = loop_graph(
+        ros_context, executor=executor, nodes=["sim", "gripper_driver", "robot_state"]
+    )
+    later = Node("later", context=ros_context, parameter_overrides=[_sim_time()])
+    wall = Node("wall", context=ros_context)
+    graph.executor.add_node(later)
+    try:
+        assert graph.share_clock(later, wall) == 1
+        sim = graph.nodes["sim"]
+        assert sim.count_subscribers(topics.CLOCK) == 1
+        # The lockstep simulator steps on its own after its timeout while no commands come.
+        assert graph.spin_until(lambda: sim.sim_time > 0.01, 20.0)
+        graph.spin_for(0.05)
+        t = sim.sim_time
+        for node in [*graph.nodes.values(), later]:
+            assert node.get_clock().ros_time_is_active, node.get_name()
+            seen = node.get_clock().now().nanoseconds * 1e-9
+            assert 0.0 < seen <= t + 1e-9 and seen > t - 0.05, (node.get_name(), seen, t)
+        assert not wall.get_clock().ros_time_is_active
+    finally:
+        graph.executor.remove_node(later)
+        later.destroy_node()
+        wall.destroy_node()
+        graph.shutdown()
+
+
+def _sim_time():
+    from rclpy.parameter import Parameter
+
+    return Parameter("use_sim_time", value=True)

@@ -189,6 +189,34 @@ def load_class(spec: NodeSpec):
     return getattr(importlib.import_module(spec.module), spec.cls)
 
 
+# The node whose /clock subscription feeds every sim-time clock of an in-process graph: the
+# simulator publishes /clock, so when it is gone the clock stops anyway.
+CLOCK_SOURCE = "sim"
+
+
+def share_sim_clock(source, nodes) -> int:
+    """Every node of `nodes` on sim time takes its clock from `source`'s /clock subscription and
+    drops its own: one /clock callback per period for the process instead of one per node (about a
+    quarter of an in-process lockstep period's callbacks). Returns how many nodes were moved.
+
+    rclpy has no public way to share a node's TimeSource, hence its private attributes (rclpy is
+    pinned in requirements.lock; test_loop_graph's clock test guards this)."""
+    shared = source._time_source
+    if not shared.ros_time_is_active:
+        return 0
+    moved = 0
+    for node in nodes:
+        own = node._time_source
+        if node is source or own is shared or not own.ros_time_is_active:
+            continue
+        own.detach_node()  # destroys the node's own /clock subscription
+        own._associated_clocks.discard(node.get_clock())
+        shared.attach_clock(node.get_clock())
+        node._time_source = shared
+        moved += 1
+    return moved
+
+
 @dataclass
 class Graph:
     """The node set in one executor."""
@@ -198,6 +226,12 @@ class Graph:
     context: Any
     owns_context: bool = False
     _closed: bool = False
+
+    def share_clock(self, *nodes) -> int:
+        """Give `nodes` (added to this process after the graph: recorder, client, rigs) the
+        graph's one /clock subscription (share_sim_clock); 0 without a simulator on sim time."""
+        source = self.nodes.get(CLOCK_SOURCE)
+        return share_sim_clock(source, nodes) if source is not None else 0
 
     def spin_once(self, timeout: float = 0.01) -> None:
         self.executor.spin_once(timeout_sec=timeout)
@@ -318,4 +352,6 @@ def build_graph(
         if owns:
             rclpy.try_shutdown(context=context)
         raise
-    return Graph(built, ex, context, owns_context=owns)
+    graph = Graph(built, ex, context, owns_context=owns)
+    graph.share_clock(*built.values())
+    return graph
