@@ -123,7 +123,7 @@ def arm_of(config_path: str | Path, arm: str | None) -> str:
 REAL_TIME_GROUND_TRUTH_RATE = 200.0
 # The gripper driver's hold stream: in lockstep it must send every period (the simulator waits for
 # it), on the wall clock nothing waits and the jaws keep their last command, so it need only notice
-# the silence; every timer tick costs a wake-up (about 0.1 ms of CPU on a 2-core host).
+# the silence; every timer tick costs a wake-up (benchmarks/loop_timing.py prints its CPU).
 REAL_TIME_HOLD_PERIOD_S = 0.01
 
 
@@ -196,8 +196,8 @@ CLOCK_SOURCE = "sim"
 
 def share_sim_clock(source, nodes) -> int:
     """Every node of `nodes` on sim time takes its clock from `source`'s /clock subscription and
-    drops its own: one /clock callback per period for the process instead of one per node (about a
-    quarter of an in-process lockstep period's callbacks). Returns how many nodes were moved.
+    drops its own: one /clock callback per period for the process instead of one per node.
+    Returns how many nodes were moved.
 
     rclpy has no public way to share a node's TimeSource, hence its private attributes (rclpy is
     pinned in requirements.lock; test_loop_graph's clock test guards this)."""
