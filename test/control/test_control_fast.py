@@ -175,3 +175,13 @@ def test_a_clamped_bar_is_watched_until_its_estimate_is_clear_of_the_bounds():
     off = dataclasses.replace(s, confirm_sigmas=0.0)  # the rule off: settle_frames alone
     run.fast.settings = off
     assert confirmed(run, 0.0007, bounds, frames=2)
+
+
+def test_the_fast_mode_leads_by_the_arms_nominal_delay_unless_told_its_own():
+    # One fact: the arm's nominal delay (gripper.arm_delay) is what the fast mode's switches lead
+    # by; fast.arm_lag only overrides it. Told nothing, a fast toss on a late arm released late.
+    late = fast_cfg(**{"gripper.arm_delay": 0.035})
+    assert fast_settings(late).arm_lag == pytest.approx(0.035)
+    own = fast_cfg(**{"gripper.arm_delay": 0.035, "fast.arm_lag": 0.005})
+    assert fast_settings(own).arm_lag == pytest.approx(0.005)
+    assert fast_settings(fast_cfg()).arm_lag == 0.0  # the paper's arm answers at once

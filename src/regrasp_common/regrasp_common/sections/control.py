@@ -491,7 +491,7 @@ class Fast:
     )
     arm_lag: float = spec(
         "Nominal delay plus lag of the arm's response to an acceleration command: the fast "
-        "mode leads its switches by it",
+        "mode leads its switches by it (0: gripper.arm_delay)",
         unit="s",
         lo=0.0,
         hi=0.2,

@@ -164,7 +164,7 @@ def fast_settings(cfg) -> FastSettings:
     return FastSettings(
         accel_limit=f.accel_limit or g.brake_accel,
         velocity_limit=f.velocity_limit or math.inf,
-        arm_lag=f.arm_lag,
+        arm_lag=f.arm_lag or g.arm_delay,
         flight_force=f.flight_force or q.f_min / fr.nu,
         brake_force=f.brake_force or g.max_normal_force,
         guidance_margin=f.guidance_margin,
