@@ -343,7 +343,19 @@ def _catch_check(ctl, run, m):
                 reason = (
                     f"fast: predicted apex (y_dot = {m.y_dot:.4f} m/s, {lead * 1e3:.1f} ms ahead)"
                 )
-    if not reason and m.y >= p.length - p.end_margin:
+    # the last moment to stop a rising bar before its end: the jaws clamp after their delay, the
+    # arm turns to +A after its own; friction at its lower bound
+    v, end = max(m.y_dot, 0.0), p.length - p.end_margin
+    grip = _brake_decel_low(ctl, fr, 0.0) + 2.0 * G  # nu f_N / m + g, the clamp on a rising bar
+    ahead = stop_distance(
+        v,
+        [
+            (lead, G + fr.phi + fr.accel_meas),
+            (max(s.arm_lag - lead, 0.0), grip + fr.accel_meas),
+            (math.inf, grip + s.accel_limit),
+        ],
+    )
+    if not reason and m.y + ahead >= end:
         reason = f"fast: bar near its bottom end in the jaws (y = {m.y:.4f} m): catch now"
     if not reason and m.t - run.t_start > p.max_toss_time:
         reason = "fast: no apex in energy.max_duration: catch now"
@@ -373,6 +385,22 @@ def catch(ctl, run, m):
 
 
 # ---- slide ---------------------------------------------------------------------------------------
+def stop_distance(v: float, stages) -> float:
+    """How far a relative speed v >= 0 carries under piecewise constant decelerations
+    [(duration, deceleration), ...] (a negative one accelerates), m; inf if it never stops."""
+    x = 0.0
+    for duration, d in stages:
+        if d > 0.0 and v <= d * duration:
+            return x + v * v / (2.0 * d)
+        if math.isinf(duration):
+            return math.inf
+        x += v * duration - 0.5 * d * duration * duration
+        v -= d * duration
+        if v <= 0.0:
+            return x
+    return math.inf
+
+
 def _brake_decel_low(ctl, fr, accel: float, normal_force: float | None = None) -> float:
     """The relative deceleration of the friction brake at its lower bound (bar light on friction).
 
