@@ -217,3 +217,79 @@ def test_ground_truth_at_its_rate_and_a_change_of_in_jaws_at_once(ros_context):
         assert sent == sorted(every_5th | {(1, True), (13, False)})
     finally:
         sim.close()
+
+
+class Tracker(Node):
+    """Stands in for the tracker: answers the images it got with their object states when told."""
+
+    def __init__(self, ctx):
+        super().__init__("fake_tracker", context=ctx)
+        from regrasp_interfaces.msg import ObjectState
+
+        self.msg = ObjectState
+        self.pub = self.create_publisher(ObjectState, topics.OBJECT_STATE, qos.CONTROL)
+        self.pending = []
+        self.create_subscription(
+            Image, topics.CAMERA_IMAGE, lambda m: self.pending.append(m.header), qos.SENSOR_DATA
+        )
+
+    def answer(self) -> None:
+        for header in self.pending:
+            self.pub.publish(self.msg(header=header, valid=True, y=0.05))
+        self.pending.clear()
+
+
+def _spin(ex, seconds):
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        ex.spin_once(timeout_sec=0.005)
+
+
+def test_lockstep_waits_for_the_trackers_answer_to_each_frame(ros_context):
+    # The supervisor's step must see the frames a period delivered whatever order the executor
+    # runs the callbacks in: the period's joint states wait for the tracker's answer; a tracker
+    # silent for a whole lockstep_timeout is taken as dead until it speaks again.
+    sim = _sim(ros_context, **{"sim.lockstep_timeout": 0.3})
+    driver, tracker = Driver(ros_context, lambda t: 0.3), Tracker(ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    for n in (sim, driver, tracker):
+        ex.add_node(n)
+    try:
+        _wait_matched(ex, sim, driver)
+        end = time.monotonic() + 10.0
+        while not tracker.pub.get_subscription_count() and time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.01)
+        # frames sent before it was up timed out (taken as dead): it speaks, and is waited for
+        tracker.pending.clear()
+        tracker.pub.publish(tracker.msg(valid=True, y=0.05))
+        _spin(ex, 0.02)
+        sim.step()
+        end = time.monotonic() + 10.0
+        while not tracker.pending and time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.005)
+        assert tracker.pending, "no frame"
+        frame = tracker.pending[-1].stamp
+        periods, joints = sim._periods, len(driver.joints)
+        _spin(ex, 0.15)  # half the timeout: held
+        assert (sim._periods, len(driver.joints)) == (periods, joints)
+        tracker.answer()
+        _spin(ex, 0.05)
+        assert len(driver.joints) > joints and sim._periods > periods
+        stamps = [m.header.stamp for m in driver.joints[joints:]]
+        assert (stamps[0].sec, stamps[0].nanosec) >= (frame.sec, frame.nanosec)
+        # Silent for longer than the timeout: taken as dead, the loop goes on without it.
+        _spin(ex, 0.6)
+        moving = sim._periods
+        _spin(ex, 0.25)  # less than the timeout: a held frame would stop it at one frame
+        assert sim._periods > moving + 20, "a dead tracker must not hold the loop"
+        # It speaks again: the next frame waits for it again.
+        tracker.pending.clear()
+        tracker.answer()
+        tracker.pub.publish(tracker.msg(valid=True, y=0.05))
+        _spin(ex, 0.05)
+        periods = sim._periods
+        _spin(ex, 0.1)
+        assert sim._periods - periods <= 6, "after it spoke, a frame waits for its answer"
+    finally:
+        ex.shutdown()
+        sim.close()

@@ -10,7 +10,10 @@ crashed): the lockstep stops waiting for it until it speaks again, so the rest o
 time, which the others' watchdogs run on) keeps its pace instead of one period per timeout. When
 every topic that spoke is dead (their nodes wait for sim time to pass before they act on the
 silence: the arm controller's stop, the gripper driver's hold), one period is stepped per tick of
-the lockstep timer (LOCKSTEP_TICK_S), not per whole timeout.
+the lockstep timer (LOCKSTEP_TICK_S), not per whole timeout. In lockstep a period that delivers
+camera frames also waits for the tracker: its joint states go out once the object state of the
+newest frame is in (or the tracker is taken as dead after lockstep_timeout, until it speaks again),
+so the supervisor's step sees the same frames whatever order the executor runs the callbacks in.
 Free-running: sim.real_time_factor. All physics lives in regrasp_sim.scene.
 """
 
@@ -38,7 +41,7 @@ from regrasp_common.jaws import CATCH_FORCE_KEY, jaw_torque
 from regrasp_common.node_main import run_node
 from regrasp_common.params import declare_key, declare_parameters, declare_section
 from regrasp_common.stamps import stamp_from_seconds
-from regrasp_interfaces.msg import BarGroundTruth, SupervisorStatus
+from regrasp_interfaces.msg import BarGroundTruth, ObjectState, SupervisorStatus
 from regrasp_interfaces.srv import ResetSim
 from regrasp_sim.camera_faults import CameraFaults, CameraImperfections
 from regrasp_sim.scene import CommandError, Scene
@@ -118,6 +121,16 @@ class SimNode(Node):
         rate = self.sim.ground_truth_rate  # periods per ground truth message (0 Hz: every one)
         self._truth_every = max(1, round(1.0 / (rate * self.sim.control_period))) if rate else 1
         self._pending_images: deque = deque()
+        # Lockstep on the tracker: the newest frame sent (ns) until its object state is in, and
+        # the period's joint states held back meanwhile.
+        self._awaiting: int | None = None
+        self._awaiting_since = 0.0
+        self._held_stamp: Time | None = None
+        self._tracker_dead = False
+        if self.sim.lockstep and self.camera.enabled:
+            self.create_subscription(
+                ObjectState, topics.OBJECT_STATE, self._on_object_state, qos.CONTROL
+            )
         self._arm_new = self._gripper_new = False
         # Wall time of the last message on each command topic (None: not heard yet, so not dead).
         self._heard = {"arm": None, "gripper": None}
@@ -201,7 +214,7 @@ class SimNode(Node):
         return heard is not None and now - heard >= self.sim.lockstep_timeout
 
     def _maybe_lockstep(self) -> None:
-        if not self.sim.lockstep:
+        if not self.sim.lockstep or self._held_stamp is not None:
             return
         now = time.monotonic()
         waited = [
@@ -222,6 +235,16 @@ class SimNode(Node):
 
     def _on_lockstep_timer(self) -> None:
         now = time.monotonic()
+        if self._held_stamp is not None:
+            if now - self._awaiting_since >= self.sim.lockstep_timeout:
+                self.get_logger().warning(
+                    f"lockstep: no object state from the tracker for {self.sim.lockstep_timeout} "
+                    "s: taken as dead, not waiting for it until it speaks again",
+                    throttle_duration_sec=5.0,
+                )
+                self._tracker_dead = True
+                self._release_held()
+            return
         heard = [t for t, h in self._heard.items() if h is not None]
         if heard and all(self._dead(t, now) for t in heard):
             self.step()  # nobody left to wait for
@@ -287,6 +310,13 @@ class SimNode(Node):
         stamp = stamp_from_seconds(t)
         if not self.sim.wall_clock:  # on the wall clock every node has the time already
             self.pub_clock.publish(ClockMsg(clock=stamp))
+        self._publish_frames(t)
+        if self._awaiting is not None:  # lockstep: the tracker's answer first
+            self._held_stamp = stamp
+            return
+        self._publish_joints(stamp)
+
+    def _publish_joints(self, stamp: Time) -> None:
         js = self.scene.joint_state()
         msg = JointState()
         msg.header.stamp = stamp
@@ -294,6 +324,21 @@ class SimNode(Node):
         msg.position, msg.velocity, msg.effort = js.position, js.velocity, js.effort
         self.pub_joints.publish(msg)
         self._publish_truth(stamp)
+
+    def _on_object_state(self, msg: ObjectState) -> None:
+        self._tracker_dead = False
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        if self._awaiting is not None and stamp >= self._awaiting:
+            self._release_held()
+
+    def _release_held(self) -> None:
+        self._awaiting = None
+        held, self._held_stamp = self._held_stamp, None
+        if held is not None:
+            self._last_step_wall = time.monotonic()
+            self._publish_joints(held)
+
+    def _publish_frames(self, t: float) -> None:
         # Frames exposed during the period (camera schedule: any rate), delivered after the latency
         # with their exposure stamp; --inject frame_drop / frame_freeze act on each exposure.
         # The camera's own drops, jitter and false detections (realism) act likewise; in order.
@@ -359,6 +404,9 @@ class SimNode(Node):
         return info
 
     def _publish_image(self, stamp: Time, image) -> None:
+        if self.sim.lockstep and self.camera.enabled and not self._tracker_dead:
+            self._awaiting = stamp.sec * 1_000_000_000 + stamp.nanosec
+            self._awaiting_since = time.monotonic()
         msg = Image()
         msg.header.stamp = stamp
         msg.header.frame_id = CAMERA_FRAME
@@ -386,6 +434,7 @@ class SimNode(Node):
         self._periods = 0
         self._last_in_jaws = None
         self._pending_images.clear()
+        self._awaiting, self._held_stamp = None, None
         self._arm_new = self._gripper_new = False
         self._last_step_wall = time.monotonic()
         if self.sim.wall_clock:
