@@ -23,6 +23,7 @@ BEFORE_KILL = 150  # messages published (and given time to arrive) before the si
 def _run_and_kill(ctx, bag: Path, sig: int, storage: str):
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
+    from rclpy.qos import QoSProfile
 
     from regrasp_interfaces.msg import ObjectState
 
@@ -45,7 +46,10 @@ def _run_and_kill(ctx, bag: Path, sig: int, storage: str):
         text=True,
     )
     node = Node("bags_kill_publisher", context=ctx)
-    pub = node.create_publisher(ObjectState, topics.resolve(topics.OBJECT_STATE), qos.CONTROL)
+    # A deep queue: a recorder that a loaded host starves for a few ms still gets every message
+    # (with the control topics' depth of 10 it lost them, and this test is about the kill).
+    deep = QoSProfile(depth=1000, reliability=qos.CONTROL.reliability)
+    pub = node.create_publisher(ObjectState, topics.resolve(topics.OBJECT_STATE), deep)
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
     sent = 0
