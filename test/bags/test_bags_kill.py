@@ -23,9 +23,20 @@ BEFORE_KILL = 150  # messages published (and given time to arrive) before the si
 def _run_and_kill(ctx, bag: Path, sig: int, storage: str):
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
-    from rclpy.qos import QoSProfile
 
     from regrasp_interfaces.msg import ObjectState
+
+    node = Node("bags_kill_publisher", context=ctx)
+    pub = node.create_publisher(ObjectState, topics.resolve(topics.OBJECT_STATE), qos.CONTROL)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    # Another test's node may still listen on the topic in this domain (rclpy keeps a node that was
+    # not destroyed on the domain while the process lives): wait for the recorder's subscription,
+    # not for any.
+    topic = topics.resolve(topics.OBJECT_STATE)
+
+    def recorder_listens() -> bool:
+        return any(e.node_name == "recorder" for e in node.get_subscriptions_info_by_topic(topic))
 
     proc = subprocess.Popen(
         [
@@ -45,18 +56,11 @@ def _run_and_kill(ctx, bag: Path, sig: int, storage: str):
         stderr=subprocess.STDOUT,
         text=True,
     )
-    node = Node("bags_kill_publisher", context=ctx)
-    # A deep queue: a recorder that a loaded host starves for a few ms still gets every message
-    # (with the control topics' depth of 10 it lost them, and this test is about the kill).
-    deep = QoSProfile(depth=1000, reliability=qos.CONTROL.reliability)
-    pub = node.create_publisher(ObjectState, topics.resolve(topics.OBJECT_STATE), deep)
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(node)
     sent = 0
     try:
-        assert spin_until(ex, lambda: pub.get_subscription_count() >= 1, timeout_s=20.0), (
-            "recorder process never subscribed"
-        )
+        assert spin_until(
+            ex, lambda: recorder_listens() and pub.get_subscription_count() > 0, timeout_s=20.0
+        ), "recorder process never subscribed"
 
         def publish():
             nonlocal sent

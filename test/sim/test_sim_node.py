@@ -64,6 +64,18 @@ class Driver(Node):
         self.pub_grip.publish(Float64MultiArray(data=[tau, tau]))
 
 
+def _close(ex, *nodes) -> None:
+    """Shut the executor down, close the simulator and destroy every node: a node left undestroyed
+    stays on the domain while the process lives, and the lockstep simulator listens to
+    /regrasp/object_state (another test's publisher would count it as its subscriber)."""
+    ex.shutdown()
+    for n in nodes:
+        close = getattr(n, "close", None)
+        if callable(close):
+            close()
+        n.destroy_node()
+
+
 def _wait_matched(ex, sim, driver, timeout=10.0):
     end = time.monotonic() + timeout
     while time.monotonic() < end:
@@ -93,7 +105,7 @@ def _run(ctx, periods, jaw_torque, **extra):
             ex.spin_once(timeout_sec=0.005)
         return sim, driver, ex
     except Exception:
-        sim.close()
+        _close(ex, sim, driver)
         raise
 
 
@@ -112,8 +124,7 @@ def _trace(ctx, seed):
         images = [bytes(m.data) for m in driver.images]
         return truth, images, sim, driver
     finally:
-        ex.shutdown()
-        sim.close()
+        _close(ex, sim, driver)
 
 
 def test_lockstep_runs_with_the_same_seed_are_identical(ros_context):
@@ -163,8 +174,7 @@ def test_bad_command_rejected_last_good_stands_and_reset(ros_context):
         ex.spin_until_future_complete(future, timeout_sec=5.0)
         assert not future.result().success and "outside the bar" in future.result().message
     finally:
-        ex.shutdown()
-        sim.close()
+        _close(ex, sim, driver)
 
 
 def test_lockstep_timeout_steps_without_commands(ros_context):
@@ -177,8 +187,7 @@ def test_lockstep_timeout_steps_without_commands(ros_context):
             ex.spin_once(timeout_sec=0.01)
         assert 3 <= sim._periods <= 25
     finally:
-        ex.shutdown()
-        sim.close()
+        _close(ex, sim)
 
 
 def test_bad_parameters_refused(ros_context):
@@ -217,6 +226,7 @@ def test_ground_truth_at_its_rate_and_a_change_of_in_jaws_at_once(ros_context):
         assert sent == sorted(every_5th | {(1, True), (13, False)})
     finally:
         sim.close()
+        sim.destroy_node()
 
 
 class Tracker(Node):
@@ -249,7 +259,7 @@ def test_lockstep_waits_for_the_trackers_answer_to_each_frame(ros_context):
     # The supervisor's step must see the frames a period delivered whatever order the executor
     # runs the callbacks in: the period's joint states wait for the tracker's answer; a tracker
     # silent for a whole lockstep_timeout is taken as dead until it speaks again.
-    sim = _sim(ros_context, **{"sim.lockstep_timeout": 0.3})
+    sim = _sim(ros_context, **{"sim.lockstep_timeout": 0.5})
     driver, tracker = Driver(ros_context, lambda t: 0.3), Tracker(ros_context)
     ex = SingleThreadedExecutor(context=ros_context)
     for n in (sim, driver, tracker):
@@ -259,18 +269,22 @@ def test_lockstep_waits_for_the_trackers_answer_to_each_frame(ros_context):
         end = time.monotonic() + 10.0
         while not tracker.pub.get_subscription_count() and time.monotonic() < end:
             ex.spin_once(timeout_sec=0.01)
-        # frames sent before it was up timed out (taken as dead): it speaks, and is waited for
-        tracker.pending.clear()
-        tracker.pub.publish(tracker.msg(valid=True, y=0.05))
-        _spin(ex, 0.02)
+        # frames sent before it was up timed out (taken as dead): it answers one, and is waited for
         sim.step()
+        end = time.monotonic() + 10.0
+        while not tracker.pending and time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.005)
+        answered = tracker.pending[-1]
+        tracker.answer()
+        _spin(ex, 0.02)
         end = time.monotonic() + 10.0
         while not tracker.pending and time.monotonic() < end:
             ex.spin_once(timeout_sec=0.005)
         assert tracker.pending, "no frame"
         frame = tracker.pending[-1].stamp
+        _spin(ex, 0.05)  # what was under way arrives
         periods, joints = sim._periods, len(driver.joints)
-        _spin(ex, 0.15)  # half the timeout: held
+        _spin(ex, 0.2)  # less than half the timeout: held
         assert (sim._periods, len(driver.joints)) == (periods, joints)
         tracker.answer()
         _spin(ex, 0.05)
@@ -278,18 +292,18 @@ def test_lockstep_waits_for_the_trackers_answer_to_each_frame(ros_context):
         stamps = [m.header.stamp for m in driver.joints[joints:]]
         assert (stamps[0].sec, stamps[0].nanosec) >= (frame.sec, frame.nanosec)
         # Silent for longer than the timeout: taken as dead, the loop goes on without it.
-        _spin(ex, 0.6)
+        _spin(ex, 0.8)
         moving = sim._periods
-        _spin(ex, 0.25)  # less than the timeout: a held frame would stop it at one frame
+        _spin(ex, 0.3)  # less than the timeout: a held frame would stop it at one frame
         assert sim._periods > moving + 20, "a dead tracker must not hold the loop"
-        # It speaks again: the next frame waits for it again.
-        tracker.pending.clear()
+        # A repeat of an old state is not an answer; a new frame's answer is: waited for again.
+        tracker.pub.publish(tracker.msg(header=answered, valid=True, y=0.05))
+        _spin(ex, 0.02)
+        assert sim._tracker_dead
         tracker.answer()
-        tracker.pub.publish(tracker.msg(valid=True, y=0.05))
         _spin(ex, 0.05)
         periods = sim._periods
         _spin(ex, 0.1)
         assert sim._periods - periods <= 6, "after it spoke, a frame waits for its answer"
     finally:
-        ex.shutdown()
-        sim.close()
+        _close(ex, sim, driver, tracker)

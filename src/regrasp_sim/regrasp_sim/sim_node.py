@@ -127,6 +127,7 @@ class SimNode(Node):
         self._awaiting_since = 0.0
         self._held_stamp: Time | None = None
         self._tracker_dead = False
+        self._newest_answer = -1  # ns: the newest frame the tracker answered
         if self.sim.lockstep and self.camera.enabled:
             self.create_subscription(
                 ObjectState, topics.OBJECT_STATE, self._on_object_state, qos.CONTROL
@@ -326,8 +327,10 @@ class SimNode(Node):
         self._publish_truth(stamp)
 
     def _on_object_state(self, msg: ObjectState) -> None:
-        self._tracker_dead = False
         stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        if stamp > self._newest_answer:  # a new frame's answer: the tracker speaks (a repeat not)
+            self._newest_answer = stamp
+            self._tracker_dead = False
         if self._awaiting is not None and stamp >= self._awaiting:
             self._release_held()
 
