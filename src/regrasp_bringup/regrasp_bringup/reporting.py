@@ -34,6 +34,7 @@ import numpy as np
 
 from regrasp_common import topics
 from regrasp_common.goal import regrasp_succeeded
+from regrasp_common.stamps import stamp_nanoseconds
 
 DEFAULT_TOLERANCE_M = 0.002
 PHASE_NAMES = (
@@ -118,14 +119,13 @@ class RunSeries:
 
 # --- from a bag ----------------------------------------------------------------------------------
 def _stamp_s(msg, bag_ns: int) -> float:
-    st = msg.header.stamp
-    ns = int(st.sec) * 1_000_000_000 + int(st.nanosec)
+    ns = stamp_nanoseconds(msg.header.stamp)
     return (ns if ns > 0 else bag_ns) * 1e-9
 
 
 def _time_s(t) -> float:
     """A builtin_interfaces/Time in seconds (nan for zero: unknown)."""
-    ns = int(t.sec) * 1_000_000_000 + int(t.nanosec)
+    ns = stamp_nanoseconds(t)
     return ns * 1e-9 if ns > 0 else math.nan
 
 

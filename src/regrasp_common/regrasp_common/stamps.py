@@ -15,6 +15,11 @@ def stamp_seconds(stamp) -> float:
     return stamp.sec + stamp.nanosec * 1e-9
 
 
+def stamp_nanoseconds(stamp) -> int:
+    """A builtin_interfaces/Time (or a bag's deserialised one) as integer nanoseconds."""
+    return int(stamp.sec) * _NS + int(stamp.nanosec)
+
+
 def stamp_from_nanoseconds(ns: int) -> Time:
     """A Time message of `ns` nanoseconds (>= 0)."""
     return Time(sec=ns // _NS, nanosec=ns % _NS)

@@ -40,7 +40,7 @@ from regrasp_common.inject import SIM_PREFIX, SimInjection
 from regrasp_common.jaws import CATCH_FORCE_KEY, jaw_torque
 from regrasp_common.node_main import run_node
 from regrasp_common.params import declare_key, declare_parameters, declare_section
-from regrasp_common.stamps import stamp_from_seconds
+from regrasp_common.stamps import stamp_from_seconds, stamp_nanoseconds
 from regrasp_interfaces.msg import BarGroundTruth, ObjectState, SupervisorStatus
 from regrasp_interfaces.srv import ResetSim
 from regrasp_sim.camera_faults import CameraFaults, CameraImperfections
@@ -128,7 +128,8 @@ class SimNode(Node):
         self._held_stamp: Time | None = None
         self._tracker_dead = False
         self._newest_answer = -1  # ns: the newest frame the tracker answered
-        if self.sim.lockstep and self.camera.enabled:
+        self._waits_for_tracker = self.sim.lockstep and self.camera.enabled
+        if self._waits_for_tracker:
             self.create_subscription(
                 ObjectState, topics.OBJECT_STATE, self._on_object_state, qos.CONTROL
             )
@@ -327,7 +328,7 @@ class SimNode(Node):
         self._publish_truth(stamp)
 
     def _on_object_state(self, msg: ObjectState) -> None:
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        stamp = stamp_nanoseconds(msg.header.stamp)
         if stamp > self._newest_answer:  # a new frame's answer: the tracker speaks (a repeat not)
             self._newest_answer = stamp
             self._tracker_dead = False
@@ -407,8 +408,8 @@ class SimNode(Node):
         return info
 
     def _publish_image(self, stamp: Time, image) -> None:
-        if self.sim.lockstep and self.camera.enabled and not self._tracker_dead:
-            self._awaiting = stamp.sec * 1_000_000_000 + stamp.nanosec
+        if self._waits_for_tracker and not self._tracker_dead:
+            self._awaiting = stamp_nanoseconds(stamp)
             self._awaiting_since = time.monotonic()
         msg = Image()
         msg.header.stamp = stamp
