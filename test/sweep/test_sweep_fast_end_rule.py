@@ -12,7 +12,7 @@ import pytest
 from regrasp_bringup.sweep.draws import draw_runs, parse_mismatch
 from regrasp_bringup.sweep.workers import run_model
 from regrasp_common.config import load_config, with_overrides
-from regrasp_control.core.fast_phases import stop_distance
+from regrasp_control.core.fast_plan import stop_distance
 
 CONFIG = Path(__file__).resolve().parents[2] / "config" / "sim_paper.yaml"
 LATE_ARM = {

@@ -32,6 +32,7 @@ from regrasp_control.core.fast_plan import (
     flight_friction_accel,
     plan_slide,
     plan_toss,
+    stop_distance,
 )
 from regrasp_control.core.friction import G, friction_force, net_tangential_force
 from regrasp_control.core.phases import GRIPPER_REST_SPEED
@@ -346,7 +347,7 @@ def _catch_check(ctl, run, m):
     # the last moment to stop a rising bar before its end: the jaws clamp after their delay, the
     # arm turns to +A after its own; friction at its lower bound
     v, end = max(m.y_dot, 0.0), p.length - p.end_margin
-    grip = _brake_decel_low(ctl, fr, 0.0) + 2.0 * G  # nu f_N / m + g, the clamp on a rising bar
+    grip = _friction_decel_low(ctl, fr) + G  # the clamp on a rising bar: nu f_N / m + g
     ahead = stop_distance(
         v,
         [
@@ -385,33 +386,23 @@ def catch(ctl, run, m):
 
 
 # ---- slide ---------------------------------------------------------------------------------------
-def stop_distance(v: float, stages) -> float:
-    """How far a relative speed v >= 0 carries under piecewise constant decelerations
-    [(duration, deceleration), ...] (a negative one accelerates), m; inf if it never stops."""
-    x = 0.0
-    for duration, d in stages:
-        if d > 0.0 and v <= d * duration:
-            return x + v * v / (2.0 * d)
-        if math.isinf(duration):
-            return math.inf
-        x += v * duration - 0.5 * d * duration * duration
-        v -= d * duration
-        if v <= 0.0:
-            return x
-    return math.inf
-
-
 def _brake_decel_low(ctl, fr, accel: float, normal_force: float | None = None) -> float:
     """The relative deceleration of the friction brake at its lower bound (bar light on friction).
 
     A bar sliding down stops at nu f_N / m - g - a (m y'' = f - m (g + a)); one sliding up (a catch)
     at nu f_N / m + g + a: the smaller of the two is the bound for either.
     """
+    return _friction_decel_low(ctl, fr, normal_force) - G - accel
+
+
+def _friction_decel_low(ctl, fr, normal_force: float | None = None) -> float:
+    """The friction brake's own deceleration of the bar at its lower bound, nu f_N / m (nu low,
+    the mass high; f_N: fast.brake_force unless given)."""
     s, p = fr.settings, ctl.p
     f_n = s.brake_force if normal_force is None else normal_force
     nu_lo = p.nu * (1.0 - s.friction_uncertainty)
     m_hi = p.mass * (1.0 + s.mass_uncertainty)
-    return nu_lo * f_n / m_hi - G - accel
+    return nu_lo * f_n / m_hi
 
 
 def start_slide(ctl, run, m, why: str):

@@ -153,6 +153,22 @@ def brake_distance(y_dot: float, decel: float, lead: float) -> float:
     return v * lead + 0.5 * v * v / decel
 
 
+def stop_distance(v: float, stages) -> float:
+    """How far a relative speed v >= 0 carries under piecewise constant decelerations
+    [(duration, deceleration), ...] (a negative one accelerates), m; inf if it never stops."""
+    x = 0.0
+    for duration, d in stages:
+        if d > 0.0 and v <= d * duration:
+            return x + v * v / (2.0 * d)
+        if math.isinf(duration):
+            return math.inf
+        x += v * duration - 0.5 * d * duration * duration
+        v -= d * duration
+        if v <= 0.0:
+            return x
+    return math.inf
+
+
 @dataclass(frozen=True)
 class Spread:
     """The catch point's predicted spread, per source (1 sigma, m), and lambda."""
@@ -212,4 +228,5 @@ __all__ = [
     "flight_friction_accel",
     "plan_slide",
     "plan_toss",
+    "stop_distance",
 ]
