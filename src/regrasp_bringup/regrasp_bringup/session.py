@@ -206,8 +206,8 @@ class RegraspSession:
                 self.graph.executor.add_node(self.recorder)
             self.client = rclpy.create_node("regrasp_client", context=self.context, namespace=ns)
             self.graph.executor.add_node(self.client)
-            extra = [self.client, *(self.rig.nodes if self.rig is not None else [])]
-            self.graph.share_clock(*extra, *([self.recorder] if self.recorder else []))
+            later = [self.client, self.recorder, *(self.rig.nodes if self.rig is not None else [])]
+            self.graph.share_clock(*(n for n in later if n is not None))
         except BaseException:
             rclpy.try_shutdown(context=self.context)
             raise
