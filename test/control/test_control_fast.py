@@ -185,3 +185,74 @@ def test_the_fast_mode_leads_by_the_arms_nominal_delay_unless_told_its_own():
     own = fast_cfg(**{"gripper.arm_delay": 0.035, "fast.arm_lag": 0.005})
     assert fast_settings(own).arm_lag == pytest.approx(0.005)
     assert fast_settings(fast_cfg()).arm_lag == 0.0  # the paper's arm answers at once
+
+
+def test_the_open_loop_tosss_nominal_model_is_the_nominal_plant():
+    """NominalToss (the open-loop toss's prediction from its own commands) against the 1-D plant
+    driven through the fast_lab arm at its nominal gain, command for command: push clamped at +A,
+    release, rise at -A, the guidance's deceleration. It must agree, or the open-loop baseline
+    would miss its own catch point with a perfect arm."""
+    from regrasp_common.arm_profiles import ArmResponse, profile
+    from regrasp_control.core.fast_plan import NominalToss
+    from regrasp_control.core.plant import HybridPlant
+    from regrasp_control.core.runner import plant_params
+
+    cfg = fast_cfg(**{"fast.arm_lag": profile("fast_lab").lag})
+    s = fast_settings(cfg)
+    p = ControllerParams.from_config(cfg)
+    phi = flight_friction_accel(s.flight_force, p.mass, p.nu)
+    arm = ArmResponse(profile("fast_lab"), gain=1.0, extra_accel_limit=s.accel_limit)
+    plant = HybridPlant(plant_params(cfg), y0=0.05)
+    model = NominalToss(s, phi, p.control_period, y=0.05)
+    dt, n_sub = p.control_period, 10
+    A = s.accel_limit
+    schedule = [(A, False)] * 9 + [(-A, False)] * 6 + [(-A, True)] * 30 + [(60.0, True)] * 25
+    worst = 0.0
+    for k, (a_cmd, jaws_open) in enumerate(schedule):
+        f_n = s.flight_force if jaws_open else p.max_normal_force
+        a = arm.step(k * dt, a_cmd, plant.s.v_w, dt)
+        for _ in range(n_sub):
+            plant.step(a, f_n, dt / n_sub)
+        model.step(a_cmd, jaws_open)
+        assert model.accel == pytest.approx(a, abs=1e-9)
+        assert model.gripper_velocity == pytest.approx(plant.s.v_w, abs=1e-9)
+        assert model.y_dot == pytest.approx(plant.s.y_dot, abs=1e-4), k  # the plant's Karnopp band
+        worst = max(worst, abs(model.y - plant.s.y))
+    assert plant.s.y - 0.05 > 0.05  # the bar rose in the jaws ...
+    assert worst < 5e-6  # ... and the model followed it within micrometres
+
+
+@pytest.mark.parametrize("y0, yd", [(0.05, 0.2), (0.1, 0.3), (0.15, 0.18)])
+def test_the_open_loop_toss_lands_on_its_catch_point_with_the_nominal_arm(y0, yd):
+    """With the arm as nominal (fast_lab at gain 1: the 5 ms lag the controller is told) the
+    open-loop toss hits y_c as the feedback does: the baseline has no bias of its own that would
+    pass for a larger lambda (the timed phases rounded up to whole periods overshot by 4-13 mm)."""
+    import dataclasses
+    import re
+
+    import regrasp_control.core.runner as runner
+
+    cfg = fast_cfg(
+        **{
+            "realism.arm": True,
+            "realism.arm_profile": "fast_lab",
+            "gripper.max_accel": 100.0,
+            "fast.arm_lag": 0.005,
+        }
+    )
+    draw = runner.draw_world
+
+    def nominal_world(realism, rng):
+        return dataclasses.replace(draw(realism, rng), arm_gain=1.0)
+
+    runner.draw_world = nominal_world
+    try:
+        r = run_regrasp(cfg, y0, yd, controller="open_loop", sensor=SensorModel(rate=1000.0))
+    finally:
+        runner.draw_world = draw
+    assert r.world.arm_gain == 1.0
+    reasons = " ".join(t["reason"] for t in r.transitions)
+    y_c = float(re.search(r"y_c = ([\d.]+) m \(lambda", reasons).group(1))
+    y_caught = float(re.search(r"at y = ([\d.]+) m: clamp", reasons).group(1))
+    assert abs(y_caught - y_c) <= 1e-3, reasons
+    assert r.success and abs(r.error) <= 0.002, r.reason

@@ -10,9 +10,9 @@ and the reports need nothing new:
   SLIDE          the fast slide (jaws open, +A then -A, the friction brake at the end); the cLQR
                  (28) for the final approach when the fast stop stays above the goal
   HOLD           clamped, the gripper brought to rest, the result confirmed for fast.hold_time
-The open_loop variant in fast mode runs the same plan on the nominal times, without feedback on the
-measured state in the toss (the comparison for the energy feedback's worth): push for t_push, rise
-for t_rise, the planned deceleration for t_brake, then the same catch and slide.
+The open_loop variant in fast mode runs the same toss laws on what the nominal model predicts
+(fast_plan.NominalToss: its own commands through the nominal arm lag), never on a measurement, and
+the same catch (on the filtered state) and slide: the comparison for the energy feedback's worth.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from regrasp_control.core.estimator import AT_REST
 from regrasp_control.core.fast_plan import (
     FastSettings,
+    NominalToss,
     SlidePlan,
     Spread,
     TossPlan,
@@ -61,6 +62,7 @@ class FastRun:
     toss: TossPlan | None = None
     spread: Spread | None = None
     slide: SlidePlan | None = None
+    nominal: NominalToss | None = None  # the open-loop toss's predicted state (open_loop only)
     stage: str = ""
     released_cmd: bool = False  # the push is over, the arm told to decelerate (jaws still closed)
     armed: bool = False  # the bar was seen rising after the release: the catch may come
@@ -81,6 +83,19 @@ class FastRun:
     input_fn: float = 0.0
     input_ydot: float = 0.0
     notes: list[str] = field(default_factory=list)
+
+
+def _toss_view(run, m):
+    """What the toss's laws see: the filtered state and the encoders' acceleration, or for the
+    open-loop toss the nominal model's prediction in their place."""
+    fr = run.fast
+    nominal = fr.nominal
+    if nominal is None:
+        return m, fr.accel_meas
+    view = dataclasses.replace(
+        m, y=nominal.y, y_dot=nominal.y_dot, gripper_velocity=nominal.gripper_velocity
+    )
+    return view, nominal.accel
 
 
 def _brake(ctl, v_w: float) -> float:
@@ -219,6 +234,10 @@ def begin(ctl, run, m, limit: TimeLimit):
     y_catch = max(min(run.y_goal + offset, hi), run.y_goal)
     fr.toss = plan_toss(s, m.y, y_catch, phi)
     fr.spread = spread
+    if ctl.options.open_loop_toss:
+        fr.nominal = NominalToss(
+            s, phi, p.control_period, y=m.y, gripper_velocity=m.gripper_velocity
+        )
     run.y_catch = y_catch
     fr.stage, fr.t_stage = "push", m.t
     ctl._go(
@@ -239,24 +258,17 @@ def push(ctl, run, m):
     fr, s = run.fast, run.fast.settings
     A = s.accel_limit
     plan = fr.toss
-    if ctl.options.open_loop_toss:
-        done = m.t - fr.t_stage >= plan.t_push - 1e-9
-    else:
-        # feedback on the measured speed; the arm goes on for about its lag after the command
-        # (+ one period at -A, still clamped, before the jaws open)
-        lead = max(fr.accel_meas, 0.0) * s.arm_lag
-        done = m.gripper_velocity + lead >= plan.release_speed + A * ctl.p.control_period
+    view, accel = _toss_view(run, m)
+    # on the measured speed; the arm goes on for about its lag after the command (+ one period at
+    # -A, still clamped, before the jaws open)
+    lead = max(accel, 0.0) * s.arm_lag
+    done = view.gripper_velocity + lead >= plan.release_speed + A * ctl.p.control_period
     if done and not fr.released_cmd:
         fr.released_cmd = True
         fr.t_stage = m.t
     if fr.released_cmd:
-        # decelerating, still clamped: open once the arm really decelerates (open loop: after the
-        # arm's nominal lag)
-        if ctl.options.open_loop_toss:
-            go = m.t - fr.t_stage >= s.arm_lag - 1e-9
-        else:
-            go = fr.accel_meas < -G - RELEASE_DECEL_MARGIN
-        if go:
+        # decelerating, still clamped: open once the arm really decelerates
+        if accel < -G - RELEASE_DECEL_MARGIN:
             ctl._go(
                 m.t,
                 Phase.RELEASE_BRAKE,
@@ -285,14 +297,12 @@ def rise(ctl, run, m):
     fr, s = run.fast, run.fast.settings
     A = s.accel_limit
     plan = fr.toss
-    if ctl.options.open_loop_toss:
-        switch = m.t - fr.t_stage >= plan.t_rise - 1e-9
-    else:
-        # the bar's state after the arm's lag (it goes on rising at plan.accel meanwhile)
-        lead = s.arm_lag
-        y = m.y + m.y_dot * lead + 0.5 * plan.accel * lead * lead
-        y_dot = m.y_dot + plan.accel * lead
-        switch = _stop_point(y, y_dot, plan.decel) >= run.y_catch
+    view, _ = _toss_view(run, m)
+    # the bar's state after the arm's lag (it goes on rising at plan.accel meanwhile)
+    lead = s.arm_lag
+    y = view.y + view.y_dot * lead + 0.5 * plan.accel * lead * lead
+    y_dot = view.y_dot + plan.accel * lead
+    switch = _stop_point(y, y_dot, plan.decel) >= run.y_catch
     caught = _catch_check(ctl, run, m)
     if caught is not None:
         return caught
@@ -311,15 +321,12 @@ def rise(ctl, run, m):
 def guide(ctl, run, m):
     fr, s = run.fast, run.fast.settings
     A = s.accel_limit
-    plan = fr.toss
     caught = _catch_check(ctl, run, m)
     if caught is not None:
         return caught
-    if ctl.options.open_loop_toss:
-        d = plan.decel
-    else:
-        gap = max(run.y_catch - m.y, 1e-4)
-        d = max(m.y_dot, 0.0) ** 2 / (2.0 * gap)
+    view, _ = _toss_view(run, m)
+    gap = max(run.y_catch - view.y, 1e-4)
+    d = max(view.y_dot, 0.0) ** 2 / (2.0 * gap)
     # relative deceleration d = g + phi + a (the bar rises in open jaws): a = d - g - phi
     a = max(-A, min(A, d - G - fr.phi))
     return _open(ctl, run, m, a)
@@ -333,17 +340,11 @@ def _catch_check(ctl, run, m):
     reason = ""
     if m.y_dot > p.catch_arm_velocity:
         fr.armed = True  # right at the release y_dot is still ~0: no apex before the bar rose
-    if ctl.options.open_loop_toss:
-        if ctl.phase == Phase.FREE_FLIGHT and m.t - fr.t_stage >= fr.toss.t_brake - lead:
-            reason = "fast open loop: planned apex"
-    else:
-        # the relative deceleration now: g + phi + the arm's measured acceleration
-        decel = G + fr.phi + fr.accel_meas
-        if fr.armed and m.y_dot - max(decel, 0.0) * lead <= p.epsilon:
-            if ctl.phase == Phase.FREE_FLIGHT or m.y_dot <= p.epsilon:
-                reason = (
-                    f"fast: predicted apex (y_dot = {m.y_dot:.4f} m/s, {lead * 1e3:.1f} ms ahead)"
-                )
+    # the relative deceleration now: g + phi + the arm's measured acceleration
+    decel = G + fr.phi + fr.accel_meas
+    if fr.armed and m.y_dot - max(decel, 0.0) * lead <= p.epsilon:
+        if ctl.phase == Phase.FREE_FLIGHT or m.y_dot <= p.epsilon:
+            reason = f"fast: predicted apex (y_dot = {m.y_dot:.4f} m/s, {lead * 1e3:.1f} ms ahead)"
     # the last moment to stop a rising bar before its end: the jaws clamp after their delay, the
     # arm turns to +A after its own; friction at its lower bound
     v, end = max(m.y_dot, 0.0), p.length - p.end_margin
@@ -541,10 +542,25 @@ def hold(ctl, run, m):
     return _clamped(ctl, run, m, a, at_least=s.brake_force)
 
 
+def _open_loop_step(handler):
+    """A toss handler that then moves the open-loop toss's nominal model by this period's
+    command (the jaws open from the release on)."""
+
+    def step(ctl, run, m):
+        cmd = handler(ctl, run, m)
+        nominal = run.fast.nominal
+        if nominal is not None:
+            nominal.step(cmd.accel, jaws_open=ctl.phase.name in ("RELEASE_BRAKE", "FREE_FLIGHT"))
+        return cmd
+
+    step.__doc__ = handler.__doc__
+    return step
+
+
 HANDLERS = {
-    "IMPULSE": push,
-    "RELEASE_BRAKE": rise,
-    "FREE_FLIGHT": guide,
+    "IMPULSE": _open_loop_step(push),
+    "RELEASE_BRAKE": _open_loop_step(rise),
+    "FREE_FLIGHT": _open_loop_step(guide),
     "CATCH": catch,
     "SLIDE": slide,
     "HOLD": hold,

@@ -19,6 +19,10 @@ Slide (down by s, from rest: the downward regrasp, and the last lambda of a toss
   the goal) reaches y_d. A bar that stops above y_d by more than accept_tolerance gets the cLQR for
   the final approach.
 
+Open-loop toss (`NominalToss`, the comparison for the energy feedback's worth): the same laws
+1-3 on the relative state the nominal model predicts from the toss's own commands, never on a
+measurement; the same catch (4, on the filtered state) and slide.
+
 lambda per run (`catch_offset`): n sigma of the catch point's predicted spread from the bounds of
 the mass and friction (the flight friction's deceleration), the camera's noise (the filtered y at
 the catch) and its latency, and the jaws' closing time; never below min_offset.
@@ -169,6 +173,69 @@ def stop_distance(v: float, stages) -> float:
     return math.inf
 
 
+@dataclass
+class NominalToss:
+    """The open-loop toss's own state: what the nominal model predicts its commands do.
+
+    The arm realises a command through a first-order lag of time constant `arm_lag` (the command
+    held over each control period, the lag's state updated at its start, as a drive's current loop
+    does); the jaws let the bar go `jaw_delay` after they are told to open; the free bar moves
+    relative to them at y'' = -(g + a) - phi sign(y_dot). It knows only nominal figures (no gain
+    error, nothing measured): run on the nominal plant it is exact, on another arm it is wrong by
+    as much as that arm is.
+    """
+
+    settings: FastSettings
+    phi: float  # nominal flight friction deceleration, m/s^2
+    period: float  # control period, s
+    y: float
+    gripper_velocity: float = 0.0
+    y_dot: float = 0.0
+    accel: float = 0.0  # the arm's realised acceleration over the last period, m/s^2
+    t: float = 0.0  # time since the start, s
+    open_since: float = math.inf  # when the jaws were told to open, s
+
+    def step(self, accel_cmd: float, jaws_open: bool) -> None:
+        """Advance one control period under `accel_cmd` (the jaws told open or closed)."""
+        s, dt = self.settings, self.period
+        if jaws_open and not math.isfinite(self.open_since):
+            self.open_since = self.t
+        elif not jaws_open:
+            self.open_since = math.inf
+        cmd = max(-s.accel_limit, min(s.accel_limit, accel_cmd))
+        if s.arm_lag > 0.0:
+            self.accel += (cmd - self.accel) * (1.0 - math.exp(-dt / s.arm_lag))
+        else:
+            self.accel = cmd
+        a = self.accel
+        free_from = self.open_since + s.jaw_delay  # before it the bar moves with the jaws
+        h = min(max(self.t + dt - free_from, 0.0), dt)
+        if h > 0.0:
+            self.y, self.y_dot = _free_bar(self.y, self.y_dot, -(G + a), self.phi, h)
+        self.gripper_velocity += a * dt
+        self.t += dt
+
+
+def _free_bar(y: float, y_dot: float, drive: float, phi: float, h: float) -> tuple[float, float]:
+    """The bar free in the jaws for h s under the relative drive -(g + a), kinetic friction phi
+    against its motion (it stays at rest where |drive| <= phi)."""
+    for _ in range(2):  # at most one stop (the apex) within h
+        if h <= 0.0:
+            break
+        if y_dot == 0.0:
+            if abs(drive) <= phi:
+                break
+            acc = drive - math.copysign(phi, drive)
+        else:
+            acc = drive - math.copysign(phi, y_dot)
+        t_stop = -y_dot / acc if acc * y_dot < 0.0 else math.inf
+        step = min(h, t_stop)
+        y += y_dot * step + 0.5 * acc * step * step
+        y_dot = 0.0 if step == t_stop else y_dot + acc * step
+        h -= step
+    return y, y_dot
+
+
 @dataclass(frozen=True)
 class Spread:
     """The catch point's predicted spread, per source (1 sigma, m), and lambda."""
@@ -220,6 +287,7 @@ def catch_offset(
 
 __all__ = [
     "FastSettings",
+    "NominalToss",
     "TossPlan",
     "SlidePlan",
     "Spread",
