@@ -226,7 +226,7 @@ def test_the_open_loop_tosss_nominal_model_is_the_nominal_plant():
 def test_the_open_loop_toss_lands_on_its_catch_point_with_the_nominal_arm(y0, yd):
     """With the arm as nominal (fast_lab at gain 1: the 5 ms lag the controller is told) the
     open-loop toss hits y_c as the feedback does: the baseline has no bias of its own that would
-    pass for a larger lambda (the timed phases rounded up to whole periods overshot by 4-13 mm)."""
+    pass for a larger lambda (the timed phases it ran before, rounded up to whole periods, overshot)."""
     import dataclasses
     import re
 
