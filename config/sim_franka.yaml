@@ -1,6 +1,6 @@
 # The paper's simulation (Section 5) on a Franka-like arm (realism.arm_profile franka: 1.7 m/s,
 # 13 m/s^2, 6500 m/s^3): the controller is told the nominal limits (gripper.max_speed, max_accel,
-# brake_accel), so one toss rises at most about 21 mm and the goal y_d = 0.07 m from 0.05 m with a
+# brake_accel, max_jerk), so one toss rises at most about 21 mm and the goal y_d = 0.07 m from 0.05 m with a
 # 10 mm catch offset takes two tosses planned up front (docs/recovery.md).
 # A ROS 2 params file: every node reads it with --ros-args --params-file config/sim_paper.yaml,
 # and `regrasp model` / `regrasp demo` read it with --config. Units are SI.
@@ -38,6 +38,7 @@
       max_accel: 13.0
       brake_accel: 13.0
       max_speed: 1.7
+      max_jerk: 6500.0              # the profile's jerk limit: fast mode's commands ramp no faster
       hold_safety_factor: 2.0
     loop:
       control_rate: 1000.0

@@ -226,7 +226,8 @@ def test_the_open_loop_tosss_nominal_model_is_the_nominal_plant():
 def test_the_open_loop_toss_lands_on_its_catch_point_with_the_nominal_arm(y0, yd):
     """With the arm as nominal (fast_lab at gain 1: the 5 ms lag the controller is told) the
     open-loop toss hits y_c as the feedback does: the baseline has no bias of its own that would
-    pass for a larger lambda (the timed phases it ran before, rounded up to whole periods, overshot)."""
+    pass for a larger lambda (the timed phases it ran before, rounded up to whole periods,
+    overshot)."""
     import dataclasses
     import re
 
@@ -256,3 +257,41 @@ def test_the_open_loop_toss_lands_on_its_catch_point_with_the_nominal_arm(y0, yd
     y_caught = float(re.search(r"at y = ([\d.]+) m: clamp", reasons).group(1))
     assert abs(y_caught - y_c) <= 1e-3, reasons
     assert r.success and abs(r.error) <= 0.002, r.reason
+
+
+@pytest.mark.parametrize("y0, yd", [(0.05, 0.2), (0.3, 0.12)], ids=["toss", "down"])
+def test_the_fast_commands_keep_to_the_arms_nominal_jerk_and_speed(y0, yd):
+    """gripper.max_jerk and max_speed (an arm refuses or faults on more): every commanded
+    acceleration of the fast regrasp ramps at most J per second from the last, and the gripper's
+    speed stays within the limit (the ideal arm here realises each command as it is)."""
+    J, V = 5000.0, 2.5
+    cfg = fast_cfg(**{"gripper.max_jerk": J, "gripper.max_speed": V})
+    r = run_regrasp(
+        cfg, y0, yd, sensor=SensorModel(rate=200.0, latency=0.01, noise=0.0005, window=3)
+    )
+    assert r.success and abs(r.error) <= 0.002, r.reason
+    dt = ControllerParams.from_config(cfg).control_period
+    steps = [
+        abs(r.a[i + 1] - r.a[i]) / dt for i in range(len(r.t) - 1) if r.t[i + 1] <= r.regrasp_time
+    ]
+    # the speed cut after the jerk ramp, in whole periods, may overstep J by a few per cent
+    assert max(steps) <= 1.05 * J, max(steps)
+    speed = max(abs(v) for t, v in zip(r.t, r.y_w_dot, strict=True) if t <= r.regrasp_time)
+    assert speed <= V + 1e-6, speed
+
+
+def test_a_toss_that_does_not_rise_is_caught_not_let_slide_out_of_the_jaws():
+    """An arm far weaker than nominal (gain 0.09: it cannot decelerate the jaws faster than g) and
+    the open-loop toss, which does not see it: the released bar slides down in the open jaws. It
+    is caught as soon as it falls, not left to slide out at the top."""
+    r = run_regrasp(
+        fast_cfg(),
+        0.05,
+        0.2,
+        controller="open_loop",
+        plant_overrides={"accel_gain": 0.09},
+        sensor=SensorModel(rate=200.0, latency=0.01, noise=0.0005, window=3),
+        record=False,
+    )
+    assert not r.dropped, r.reason
+    assert not r.success and "below the goal" in r.reason, r.reason

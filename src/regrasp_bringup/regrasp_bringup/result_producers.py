@@ -223,9 +223,9 @@ register(
 
 # ---- the fast mode (issue: fast regrasp) on the 1-D plant ---------------------------------------
 # The same draws for `regrasp` and `open_loop` in fast mode (the same toss laws on the nominal
-# model's prediction instead of the measured state, with the same catch and slide): the model error and the camera, then the same with the arm's
-# acceleration gain off by up to +-10 % and a 5 ms tracking lag (arm profile fast_lab; the
-# controller is told the nominal lag).
+# model's prediction instead of the measured state, with the same catch and slide): the model
+# error and the camera, then the same with the arm's acceleration gain off by up to +-10 % and a
+# 5 ms tracking lag (arm profile fast_lab; the controller is told the nominal lag).
 FAST_N = "1000"
 FAST_BASE = (
     "sweep",

@@ -211,6 +211,14 @@ class Gripper:
         hi=100.0,
         default=100.0,
     )
+    max_jerk: float = spec(
+        "Largest rate of change of the gripper's vertical acceleration the arm accepts "
+        "(nominal): the fast mode's commands ramp no faster; 0: none",
+        unit="m/s^3",
+        lo=0.0,
+        hi=1.0e6,
+        default=0.0,
+    )
 
     def check(self, cfg) -> None:
         if self.brake_accel > self.max_accel:

@@ -179,6 +179,8 @@ def fast_settings(cfg) -> FastSettings:
         settle_frames=f.settle_frames,
         confirm_sigmas=f.confirm_sigmas,
         max_settle_frames=f.max_settle_frames,
+        jerk_limit=g.max_jerk or math.inf,
+        speed_cap=min(f.velocity_limit or math.inf, g.max_speed),
     )
 
 

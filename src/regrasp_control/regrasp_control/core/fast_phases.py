@@ -21,6 +21,7 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 
+from regrasp_common.arm_profiles import ArmProfile, limit_accel
 from regrasp_control.core.estimator import AT_REST
 from regrasp_control.core.fast_plan import (
     FastSettings,
@@ -42,6 +43,9 @@ from regrasp_control.core.time_limit import TimeLimit
 # The gripper's brake settles to rest with this time constant in control periods (see
 # state_machine.BRAKE_SETTLE_PERIODS: a dead-beat brake limit-cycles against the arm's delay).
 SETTLE_PERIODS = 2.0
+# The hold's brake settles no faster than this many times the arm's nominal lag: the bar is clamped
+# and nothing hurries, and a quicker settle limit-cycles against an arm that answers late.
+HOLD_SETTLE_LAGS = 2.0
 # Where a clamp stopped a moving bar is known to about this before the camera has seen it, m.
 STOP_SIGMA = 1e-3
 # The fast stop aims this far above y_d (the brake's spread is all above its aim), m.
@@ -63,6 +67,8 @@ class FastRun:
     spread: Spread | None = None
     slide: SlidePlan | None = None
     nominal: NominalToss | None = None  # the open-loop toss's predicted state (open_loop only)
+    limits: ArmProfile | None = None  # the arm's nominal limits every command keeps to
+    last_accel: float = 0.0  # the acceleration commanded in the last period, m/s^2
     stage: str = ""
     released_cmd: bool = False  # the push is over, the arm told to decelerate (jaws still closed)
     armed: bool = False  # the bar was seen rising after the release: the catch may come
@@ -98,11 +104,28 @@ def _toss_view(run, m):
     return view, nominal.accel
 
 
-def _brake(ctl, v_w: float) -> float:
-    """Decelerate the gripper to rest at the fast mode's limit, settling over a few periods."""
-    A = ctl.fast_settings.accel_limit
-    settle = SETTLE_PERIODS * ctl.p.control_period
-    return -math.copysign(min(A, abs(v_w) / settle), v_w)
+def _shape(ctl, run, m, accel: float) -> float:
+    """The command within the arm's nominal jerk, acceleration and speed limits, from the last
+    period's command (an arm refuses or faults on more; gripper.max_jerk, max_speed)."""
+    fr = run.fast
+    return limit_accel(
+        fr.limits,
+        accel,
+        fr.last_accel,
+        m.gripper_velocity,
+        ctl.p.control_period,
+        fr.settings.accel_limit,
+    )
+
+
+def _brake(ctl, v_w: float, settle_lag: float = 0.0) -> float:
+    """Decelerate the gripper to rest at the fast mode's limit, settling over a few periods, or
+    over `settle_lag` times the arm's nominal lag where that is longer (at a jerk limit J no
+    harder than sqrt(2 J |v|), from which the ramp back to zero takes the rest of the speed)."""
+    s = ctl.fast_settings
+    settle = max(SETTLE_PERIODS * ctl.p.control_period, settle_lag * s.arm_lag)
+    v = abs(v_w)
+    return -math.copysign(min(s.accel_limit, v / settle, math.sqrt(2.0 * s.jerk_limit * v)), v_w)
 
 
 def _command(ctl, run, m, accel: float, normal_force: float, friction: float, clipped=False):
@@ -117,11 +140,13 @@ def _command(ctl, run, m, accel: float, normal_force: float, friction: float, cl
 
 
 def _clamped(ctl, run, m, accel: float, at_least: float = 0.0):
+    accel = _shape(ctl, run, m, accel)
     f_n = max(ctl.hold_force(accel), at_least)
     return _command(ctl, run, m, accel, f_n, ctl.p.mass * (G + accel))
 
 
 def _open(ctl, run, m, accel: float):
+    accel = _shape(ctl, run, m, accel)
     f_n = run.fast.settings.flight_force
     p = ctl.p
     f = friction_force(f_n, m.y_dot, net_tangential_force(p.mass, accel), p.mu, p.nu, p.epsilon)
@@ -218,6 +243,13 @@ def begin(ctl, run, m, limit: TimeLimit):
     phi = flight_friction_accel(s.flight_force, p.mass, p.nu)
     run.fast = FastRun(settings=s, y_goal=run.y_goal, limit=limit, phi=phi)
     fr = run.fast
+    fr.limits = ArmProfile(
+        name="nominal",
+        description="the arm's nominal limits (gripper.max_jerk, max_speed; fast.accel_limit)",
+        max_speed=s.speed_cap,
+        max_accel=s.accel_limit,
+        max_jerk=s.jerk_limit,
+    )
     fr.prev_t, fr.prev_v = m.t, m.gripper_velocity
     if run.y_goal <= m.y:
         return start_slide(ctl, run, m, "fast: downward goal, fast controlled slide")
@@ -259,9 +291,10 @@ def push(ctl, run, m):
     A = s.accel_limit
     plan = fr.toss
     view, accel = _toss_view(run, m)
-    # on the measured speed; the arm goes on for about its lag after the command (+ one period at
-    # -A, still clamped, before the jaws open)
-    lead = max(accel, 0.0) * s.arm_lag
+    # on the measured speed; the arm goes on for about its lag after the command, and while the
+    # command ramps down at the jerk limit (+ one period at -A, still clamped, before the jaws open)
+    a_up = max(accel, 0.0)
+    lead = a_up * s.arm_lag + 0.5 * a_up * s.ramp_time(a_up)
     done = view.gripper_velocity + lead >= plan.release_speed + A * ctl.p.control_period
     if done and not fr.released_cmd:
         fr.released_cmd = True
@@ -277,7 +310,7 @@ def push(ctl, run, m):
             )
             fr.t_stage = m.t
             return rise(ctl, run, m)
-        if m.t - fr.t_stage > 10.0 * s.arm_lag + 20.0 * ctl.p.control_period:
+        if m.t - fr.t_stage > 10.0 * s.arm_lag + 20.0 * ctl.p.control_period + s.ramp_time(2 * A):
             ctl._finish(m.t, Phase.ABORT, "fast: the arm does not decelerate after the push")
             return ctl.safe_hold_command(m)
         return _clamped(ctl, run, m, -A)
@@ -298,8 +331,9 @@ def rise(ctl, run, m):
     A = s.accel_limit
     plan = fr.toss
     view, _ = _toss_view(run, m)
-    # the bar's state after the arm's lag (it goes on rising at plan.accel meanwhile)
-    lead = s.arm_lag
+    # the bar's state after the arm's lag and half the command's ramp to the guidance (it goes on
+    # rising at plan.accel meanwhile)
+    lead = s.arm_lag + 0.5 * s.ramp_time(A + plan.decel - G - fr.phi)
     y = view.y + view.y_dot * lead + 0.5 * plan.accel * lead * lead
     y_dot = view.y_dot + plan.accel * lead
     switch = _stop_point(y, y_dot, plan.decel) >= run.y_catch
@@ -353,10 +387,14 @@ def _catch_check(ctl, run, m):
         v,
         [
             (lead, G + fr.phi + fr.accel_meas),
-            (max(s.arm_lag - lead, 0.0), grip + fr.accel_meas),
+            (max(s.arm_lag + 0.5 * s.ramp_time(s.accel_limit) - lead, 0.0), grip + fr.accel_meas),
             (math.inf, grip + s.accel_limit),
         ],
     )
+    if not reason and not fr.armed and m.y_dot < -p.catch_arm_velocity:
+        # it never rose: the arm did not give the rise (far weaker or slower than nominal), and
+        # open jaws would let it slide out at the top
+        reason = f"fast: the bar falls in the open jaws (y_dot = {m.y_dot:.3f} m/s): catch now"
     if not reason and m.y + ahead >= end:
         reason = f"fast: bar near its bottom end in the jaws (y = {m.y:.4f} m): catch now"
     if not reason and m.t - run.t_start > p.max_toss_time:
@@ -464,8 +502,9 @@ def slide(ctl, run, m):
         ctl._finish(m.t, Phase.ABORT, "fast: the slide did not reach the goal in time")
         return ctl.safe_hold_command(m)
     if fr.stage == "slide_push":
-        # the state after the arm's lag, still pushing: relative acceleration -(A + g - phi)
-        L = s.arm_lag
+        # the state after the arm's lag and half the ramp to -A, still pushing: relative
+        # acceleration -(A + g - phi)
+        L = s.arm_lag + 0.5 * s.ramp_time(2.0 * A)
         acc = A + G - fr.phi
         v_l = v + acc * L
         rem_l = remaining - v * L - 0.5 * acc * L * L
@@ -485,6 +524,7 @@ def slide(ctl, run, m):
         room = remaining - brake_distance(-vb, decel, lead) - vb * dt - v * dt
         extra = (v * v - vb * vb) / (2.0 * room) - (A - G + fr.phi) if room > 0.0 else 0.0
         if extra > 0.0:
+            a = _shape(ctl, run, m, a)
             f = p.mass * extra
             f_n = s.flight_force + f / p.nu
             return _command(ctl, run, m, a, f_n, p.nu * f_n)
@@ -502,7 +542,7 @@ def hold(ctl, run, m):
     fr, s, p = run.fast, run.fast.settings, ctl.p
     stop = s.jaw_delay + fr.clamp_speed / max(_brake_decel_low(ctl, fr, 0.0), 1e-6)
     # the arm keeps still while the jaws stop the bar (its braking would ease their deceleration)
-    a = 0.0 if m.t - fr.t_clamp < stop else _brake(ctl, m.gripper_velocity)
+    a = 0.0 if m.t - fr.t_clamp < stop else _brake(ctl, m.gripper_velocity, HOLD_SETTLE_LAGS)
     error = m.y - run.y_goal
     if fr.hold_since != ctl._phase_since:
         fr.hold_since, fr.samples_at_hold = ctl._phase_since, fr.samples
@@ -515,6 +555,7 @@ def hold(ctl, run, m):
     settled = (
         ctl._phase_since <= m.t - s.hold_time + 1e-9
         and abs(m.gripper_velocity) <= GRIPPER_REST_SPEED
+        and abs(fr.last_accel) <= s.jerk_limit * p.control_period  # the arm may stop at once
         and confirmed(run, error, bounds, frames)
     )
     if settled:
@@ -542,15 +583,17 @@ def hold(ctl, run, m):
     return _clamped(ctl, run, m, a, at_least=s.brake_force)
 
 
-def _open_loop_step(handler):
-    """A toss handler that then moves the open-loop toss's nominal model by this period's
-    command (the jaws open from the release on)."""
+def _step(handler):
+    """A phase handler that then remembers this period's command (the next one ramps from it)
+    and, in the open-loop toss, moves the nominal model by it (the jaws open from the release
+    on)."""
 
     def step(ctl, run, m):
         cmd = handler(ctl, run, m)
-        nominal = run.fast.nominal
-        if nominal is not None:
-            nominal.step(cmd.accel, jaws_open=ctl.phase.name in ("RELEASE_BRAKE", "FREE_FLIGHT"))
+        fr = run.fast
+        fr.last_accel = cmd.accel
+        if fr.nominal is not None and ctl.phase.name in ("IMPULSE", "RELEASE_BRAKE", "FREE_FLIGHT"):
+            fr.nominal.step(cmd.accel, jaws_open=ctl.phase.name != "IMPULSE")
         return cmd
 
     step.__doc__ = handler.__doc__
@@ -558,12 +601,15 @@ def _open_loop_step(handler):
 
 
 HANDLERS = {
-    "IMPULSE": _open_loop_step(push),
-    "RELEASE_BRAKE": _open_loop_step(rise),
-    "FREE_FLIGHT": _open_loop_step(guide),
-    "CATCH": catch,
-    "SLIDE": slide,
-    "HOLD": hold,
+    name: _step(handler)
+    for name, handler in (
+        ("IMPULSE", push),
+        ("RELEASE_BRAKE", rise),
+        ("FREE_FLIGHT", guide),
+        ("CATCH", catch),
+        ("SLIDE", slide),
+        ("HOLD", hold),
+    )
 }
 
 __all__ = ["HANDLERS", "FastRun", "begin", "measure_arm", "remember_input", "revise_filter_input"]

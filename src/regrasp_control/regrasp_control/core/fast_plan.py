@@ -58,6 +58,12 @@ class FastSettings:
     settle_frames: int = 2  # camera frames a clamped bar is watched before the next decision
     confirm_sigmas: float = 2.0  # ... and until y is this many sigma clear of the bounds
     max_settle_frames: int = 20  # ... for at most this many frames
+    jerk_limit: float = math.inf  # the arm's nominal jerk limit its commands keep to, m/s^3
+    speed_cap: float = math.inf  # the gripper speed its commands keep to, m/s
+
+    def ramp_time(self, da: float) -> float:
+        """s the commanded acceleration takes to change by da at the jerk limit."""
+        return abs(da) / self.jerk_limit
 
     def __post_init__(self):
         if not self.accel_limit > G:
