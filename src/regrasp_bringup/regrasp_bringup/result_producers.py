@@ -321,4 +321,75 @@ register(
     )
 )
 
+# ---- the fast mode in the simulator with the tracker in the loop (issue: fast regrasp) ----------
+# The paper's case, its downward case and the experiment's, on both arms: one `regrasp demo --fast`
+# each (lockstep, no bag).
+FAST_DEMOS = {
+    "paper": ("--config", "config/sim_paper.yaml"),
+    "downward": ("--config", "config/sim_paper.yaml", "--y0", "0.3", "--yd", "0.12"),
+    "manipulator_h": ("--config", "config/manipulator_h.yaml"),
+}
+FAST_ARMS = ("planar3", "iiwa")
+
+
+def _fast_demo_collect(out: Path) -> dict:
+    rows = {}
+    for case in FAST_DEMOS:
+        for arm in FAST_ARMS:
+            d = json.loads((out / f"{case}_{arm}" / "summary.json").read_text())
+            rows[f"{case} / {arm}"] = {
+                k: d.get(k)
+                for k in (
+                    "success",
+                    "y0",
+                    "y_goal",
+                    "error_m",
+                    "dropped",
+                    "regrasp_time_s",
+                    "time_limit_s",
+                    "time_ratio",
+                    "final_phase",
+                )
+            }
+    return {"rows": rows}
+
+
+def _fast_demo_table(s: dict) -> str:
+    head = (
+        "| case / arm | y_o → y_d | result | error | dropped | regrasp time | time limit | "
+        "time ratio |\n|---|---|---|---|---|---|---|---|\n"
+    )
+
+    def num(x, fmt):
+        return format(x, fmt) if isinstance(x, (int, float)) else "n/a"
+
+    lines = []
+    for label, r in s["rows"].items():
+        err = r["error_m"]
+        lines.append(
+            f"| {label} | {num(r['y0'], '.3f')} → {num(r['y_goal'], '.3f')} m | "
+            f"{'**done**' if r['success'] else 'failed'} | "
+            f"{num(err * 1e3 if isinstance(err, (int, float)) else None, '+.2f')} mm | "
+            f"{'yes' if r['dropped'] else 'no'} | {num(r['regrasp_time_s'], '.3f')} s | "
+            f"{num(r['time_limit_s'], '.4f')} s | **{num(r['time_ratio'], '.2f')}** |"
+        )
+    return head + "\n".join(lines)
+
+
+register(
+    Producer(
+        name="sim_fast",
+        description="simulator with all nodes and the tracker in the loop, `regrasp demo --fast`: "
+        "the paper's case, its downward case and config/manipulator_h.yaml, on planar3 and iiwa",
+        commands=tuple(
+            ("demo", "--fast", *args, "--arm", arm, "--no-record", "--out", f"{{out}}/{case}_{arm}")
+            for case, args in FAST_DEMOS.items()
+            for arm in FAST_ARMS
+        ),
+        collect=_fast_demo_collect,
+        table=_fast_demo_table,
+        heavy=True,
+    )
+)
+
 __all__ = ["REAL", "LABELS"]

@@ -46,6 +46,9 @@ SETTLE_PERIODS = 2.0
 # The hold's brake settles no faster than this many times the arm's nominal lag: the bar is clamped
 # and nothing hurries, and a quicker settle limit-cycles against an arm that answers late.
 HOLD_SETTLE_LAGS = 2.0
+# A fast stop still above the goal by more than the accept bound slides again, fast, up to this many
+# slides in all; then the cLQR (28) makes the final approach.
+MAX_FAST_SLIDES = 3
 # Where a clamp stopped a moving bar is known to about this before the camera has seen it, m.
 STOP_SIGMA = 1e-3
 # The fast stop aims this far above y_d (the brake's spread is all above its aim), m.
@@ -77,6 +80,7 @@ class FastRun:
     prev_v: float = math.nan
     accel_meas: float = 0.0  # the gripper's measured acceleration over the last period, m/s^2
     approach: bool = False  # the cLQR final approach runs
+    slides: int = 0  # fast slides started in this regrasp
     t_clamp: float = math.nan  # when the jaws clamped a moving bar (catch, brake), s
     pinned: float = math.nan  # the t_clamp whose stop the filter was told
     hold_since: float = math.nan  # the start of the HOLD phase whose frames are counted
@@ -463,6 +467,7 @@ def start_slide(ctl, run, m, why: str):
         return ctl.safe_hold_command(m)
     p = ctl.p
     fr.slide = plan_slide(fr.settings, error, p.nu * fr.settings.brake_force / p.mass)
+    fr.slides += 1
     fr.stage, fr.t_stage = "slide_push", m.t
     ctl._go(
         m.t,
@@ -566,6 +571,9 @@ def hold(ctl, run, m):
                 f"fast: stopped below the goal at y = {m.y:.4f} m (error {error * 1e3:+.2f} mm)",
             )
             return ctl.safe_hold_command(m)
+        if error > accept_bound(ctl, run) and not fr.approach and fr.slides < MAX_FAST_SLIDES:
+            # the fast slide's own stop spread goes with its brake speed: a short one lands
+            return start_slide(ctl, run, m, f"fast: stopped {error * 1e3:.2f} mm above the goal")
         if error > accept_bound(ctl, run) and not fr.approach:
             fr.approach = True
             ctl._go(
