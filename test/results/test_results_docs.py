@@ -26,7 +26,7 @@ def test_every_table_in_the_docs_is_its_results_file():
 
 def test_markers_name_producers_and_results_carry_their_commands():
     marked = {name for rel in DOC_FILES for name, _ in doc_blocks((ROOT / rel).read_text())}
-    assert {"model_real", "model_one_at_a_time", "model_fast"} <= marked
+    assert {"model_real", "model_one_at_a_time", "model_fast", "sim_fast"} <= marked
     for name in marked:
         assert name in REGISTRY
         s = json.loads((ROOT / "results" / f"{name}.json").read_text())
