@@ -71,7 +71,6 @@ class FastRun:
     slide: SlidePlan | None = None
     nominal: NominalToss | None = None  # the open-loop toss's predicted state (open_loop only)
     limits: ArmProfile | None = None  # the arm's nominal limits every command keeps to
-    last_accel: float = 0.0  # the acceleration commanded in the last period, m/s^2
     stage: str = ""
     released_cmd: bool = False  # the push is over, the arm told to decelerate (jaws still closed)
     armed: bool = False  # the bar was seen rising after the release: the catch may come
@@ -115,7 +114,7 @@ def _shape(ctl, run, m, accel: float) -> float:
     return limit_accel(
         fr.limits,
         accel,
-        fr.last_accel,
+        ctl.last_accel,
         m.gripper_velocity,
         ctl.p.control_period,
         fr.settings.accel_limit,
@@ -560,7 +559,7 @@ def hold(ctl, run, m):
     settled = (
         ctl._phase_since <= m.t - s.hold_time + 1e-9
         and abs(m.gripper_velocity) <= GRIPPER_REST_SPEED
-        and abs(fr.last_accel) <= s.jerk_limit * p.control_period  # the arm may stop at once
+        and abs(ctl.last_accel) <= s.jerk_limit * p.control_period  # the arm may stop at once
         and confirmed(run, error, bounds, frames)
     )
     if settled:
@@ -591,17 +590,15 @@ def hold(ctl, run, m):
     return _clamped(ctl, run, m, a, at_least=s.brake_force)
 
 
-def _step(handler):
-    """A phase handler that then remembers this period's command (the next one ramps from it)
-    and, in the open-loop toss, moves the nominal model by it (the jaws open from the release
-    on)."""
+def _open_loop_step(handler):
+    """A toss handler that then moves the open-loop toss's nominal model by this period's
+    command (the jaws open from the release on)."""
 
     def step(ctl, run, m):
         cmd = handler(ctl, run, m)
-        fr = run.fast
-        fr.last_accel = cmd.accel
-        if fr.nominal is not None and ctl.phase.name in ("IMPULSE", "RELEASE_BRAKE", "FREE_FLIGHT"):
-            fr.nominal.step(cmd.accel, jaws_open=ctl.phase.name != "IMPULSE")
+        nominal = run.fast.nominal
+        if nominal is not None and ctl.phase.name in ("IMPULSE", "RELEASE_BRAKE", "FREE_FLIGHT"):
+            nominal.step(cmd.accel, jaws_open=ctl.phase.name != "IMPULSE")
         return cmd
 
     step.__doc__ = handler.__doc__
@@ -609,15 +606,12 @@ def _step(handler):
 
 
 HANDLERS = {
-    name: _step(handler)
-    for name, handler in (
-        ("IMPULSE", push),
-        ("RELEASE_BRAKE", rise),
-        ("FREE_FLIGHT", guide),
-        ("CATCH", catch),
-        ("SLIDE", slide),
-        ("HOLD", hold),
-    )
+    "IMPULSE": _open_loop_step(push),
+    "RELEASE_BRAKE": _open_loop_step(rise),
+    "FREE_FLIGHT": _open_loop_step(guide),
+    "CATCH": catch,
+    "SLIDE": slide,
+    "HOLD": hold,
 }
 
 __all__ = ["HANDLERS", "FastRun", "begin", "measure_arm", "remember_input", "revise_filter_input"]

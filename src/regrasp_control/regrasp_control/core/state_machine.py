@@ -249,6 +249,11 @@ class RegraspController:
         return -math.copysign(min(self.p.brake_accel, abs(v_w) / settle), v_w)
 
     @property
+    def last_accel(self) -> float:
+        """The acceleration sent in the last period, m/s^2 (0 before the first)."""
+        return self._accels[-1][1] if self._accels else 0.0
+
+    @property
     def arm_delay(self) -> float:
         """How late the arm answers, s: the delay fitted on this run's toss once there is one
         (the arm measured beats its datasheet), before that its nominal figure
