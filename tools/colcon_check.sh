@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # `make colcon-check`: the ROS packages of src/ build and install with colcon (from PyPI, against
-# the venv's ROS 2 wheels) in a temporary workspace, and every installed executable starts and
-# stops cleanly (`--help`-like: started with a short timeout, stopped by SIGINT, exit 0).
+# the venv's ROS 2 wheels) in a temporary workspace; then, from the install space alone (an
+# interpreter that cannot see the source tree nor the venv's editable install of it:
+# tools/install_space_python.py), every module of src/'s packages is installed and imports, and
+# every installed executable starts and stops cleanly (started, stopped by SIGINT, exit 0).
 # Usage: tools/colcon_check.sh VENV   (keeps nothing; set KEEP=1 to keep the workspace)
 set -euo pipefail
 VENV=$(cd "${1:-.venv}" && pwd)
@@ -36,17 +38,21 @@ grep -q "regrasp_interfaces.*(ros.ament_cmake)" list.log || { cat list.log; echo
   --cmake-args -DPython3_EXECUTABLE="$PY" "-DREGRASP_PYTHON_INCLUDE_DIRS=$PYINC;$NPINC" \
     -DBUILD_TESTING=OFF > build.log 2>&1 || { tail -n 60 build.log; echo "colcon-check: colcon build failed" >&2; exit 1; }
 grep -E "^Summary" build.log || true
-# Every installed executable of each package (lib/<package>/<executable>), against the install
-# prefix first (as `source install/setup.bash` would put it), then the venv.
+# From here on Python runs isolated (-I -S: no PYTHONPATH, no site-packages, no script folder) with
+# the install space's site-packages first, then the venv's less its editable install (the runner
+# below); the ament index has the install prefix first (as `source install/setup.bash` puts it).
 export AMENT_PREFIX_PATH="$WS/ws/install:$VENV"
-SITE=$(ls -d "$WS/ws/install/lib/python3"*/site-packages)
-export PYTHONPATH="$SITE${PYTHONPATH:+:$PYTHONPATH}"
+unset PYTHONPATH
+cp "$REPO/tools/install_space_python.py" "$WS/install_space_python.py"
+ISO=("$PY" -I -S "$WS/install_space_python.py" "$WS/ws/install" "$VENV" "$REPO:$WS/ws/src")
 fail=0
+# Every module of every Python package of src/ is in the install space and imports from it.
+"${ISO[@]}" import "$REPO/src" || fail=1
 n=0
 for exe in "$WS"/ws/install/lib/regrasp_*/*; do
   pkg=$(basename "$(dirname "$exe")"); name=$(basename "$exe")
   n=$((n + 1))
-  # The installed script runs on the venv's interpreter and imports from the install space.
+  # The installed script runs on the venv's interpreter, isolated, from the install space alone.
   head -1 "$exe" | grep -q python || { echo "colcon-check: $pkg $name is not a Python script" >&2; fail=1; continue; }
   args=(--ros-args --params-file "$WS/ws/install/share/regrasp_bringup/config/sim_paper.yaml")
   case "$name" in
@@ -54,20 +60,20 @@ for exe in "$WS"/ws/install/lib/regrasp_*/*; do
     dynamixel_gripper_node|camera_source_node) args=(--help) ;;  # need a device: --help only
   esac
   if [ "${args[0]}" = "--help" ]; then
-    out=$(timeout 60 "$PY" "$exe" --help 2>&1) && rc=0 || rc=$?
+    out=$(timeout 60 "${ISO[@]}" run "$exe" --help 2>&1) && rc=0 || rc=$?
     # rclpy nodes take --help as an unknown ROS argument and fail to start: accept a clean
     # refusal (exit 2, naming the device) as long as the module imported.
-    if echo "$out" | grep -q "ModuleNotFoundError\|ImportError\|Traceback"; then
+    if echo "$out" | grep -q "ModuleNotFoundError\|ImportError\|Traceback\|install-space python\|outside the install space"; then
       echo "colcon-check: FAIL $pkg $name (import): $(echo "$out" | tail -n 3)" >&2; fail=1
     else echo "colcon-check: ok   $pkg $name (imports; needs a device to start)"; fi
     continue
   fi
   log="$WS/$name.log"
-  "$PY" "$exe" "${args[@]}" > "$log" 2>&1 &
+  "${ISO[@]}" run "$exe" "${args[@]}" > "$log" 2>&1 &
   pid=$!
   sleep_s=0
   # Up when it logged its start line (a node's constructor ran); at most 60 s on a loaded host.
-  while kill -0 $pid 2>/dev/null && [ $sleep_s -lt 600 ] && ! grep -q "\[INFO\]" "$log"; do
+  while kill -0 $pid 2>/dev/null && [ $sleep_s -lt 600 ] && ! grep -q "\[INFO\]" "$log" 2>/dev/null; do
     sleep 0.1; sleep_s=$((sleep_s + 1))
   done
   if ! kill -0 $pid 2>/dev/null; then
