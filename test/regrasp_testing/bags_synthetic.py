@@ -55,7 +55,10 @@ def write_run_bag(
     drop_at: float | None = None,
     storage: str = "mcap",
     abort_reason: str | None = None,
+    images: tuple[tuple[int, int], ...] = (),
 ) -> dict:
+    """The run's bag; `images`: camera frames (rgb8) of these (width, height) sizes in turn, one
+    every 10 control periods (a demo's bag has a frame strip drawn from them)."""
     ts = regrasp_typestore()
     T = ts.types
     Time, Header = T["builtin_interfaces/msg/Time"], T["std_msgs/msg/Header"]
@@ -85,6 +88,8 @@ def write_run_bag(
         }
         if ground_truth:
             names[topics.resolve(topics.GROUND_TRUTH)] = "regrasp_interfaces/msg/BarGroundTruth"
+        if images:
+            names[topics.resolve(topics.CAMERA_IMAGE)] = "sensor_msgs/msg/Image"
         for t_, ty in names.items():
             w.add_topic(t_, ty)
 
@@ -192,6 +197,21 @@ def write_run_bag(
                             orientation=Quat(x=0.0, y=0.0, z=0.0, w=1.0),
                         ),
                         in_jaws=in_jaws,
+                    ),
+                )
+            if images and k % 10 == 0:
+                w_px, h_px = images[(k // 10) % len(images)]
+                put(
+                    topics.resolve(topics.CAMERA_IMAGE),
+                    t,
+                    T["sensor_msgs/msg/Image"](
+                        header=hdr(t),
+                        height=h_px,
+                        width=w_px,
+                        encoding="rgb8",
+                        is_bigendian=0,
+                        step=3 * w_px,
+                        data=rng.integers(0, 255, 3 * w_px * h_px, dtype=np.uint8),
                     ),
                 )
             if k % 1 == 0:  # camera at the control rate here; stamp = image time (latency)

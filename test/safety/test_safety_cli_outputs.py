@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 
 from regrasp_bringup.cli import main
-from regrasp_bringup.commands.demo import OUTPUT_MARKER, prepare_out_dir
+from regrasp_bringup.outdir import OUTPUT_MARKER, prepare_out_dir
 
 
 def _ours(d, text="old run"):
@@ -58,22 +58,28 @@ def test_a_users_directory_is_never_written_over(tmp_path, capsys):
     assert not (tmp_path / "thesis.prev").exists()
 
 
-def test_a_users_dir_prev_is_never_deleted(tmp_path, capsys):
+def test_a_users_dir_prev_is_never_touched(tmp_path):
+    # DIR.prev.1 a user's directory (no marker): the old output goes to DIR.prev.2 instead
     out = _ours(tmp_path / "demo")
-    kept = tmp_path / "demo.prev"
+    kept = tmp_path / "demo.prev.1"
     kept.mkdir()
     (kept / "notes.txt").write_text("kept by hand")
-    code, err = _run(["demo", "--out", str(out)], capsys)
-    assert code == 2 and "demo.prev" in err and "Traceback" not in err
+    assert prepare_out_dir(out) == tmp_path / "demo.prev.2"
     assert (kept / "notes.txt").read_text() == "kept by hand"
-    assert (out / "summary.json").read_text() == "old run"
+    assert (tmp_path / "demo.prev.2" / "summary.json").read_text() == "old run"
 
 
-def test_our_own_outputs_rotate(tmp_path):
+def test_our_own_outputs_rotate_and_none_is_deleted(tmp_path):
+    # issue #28: DIR and DIR.prev both ours and holding a user's file: nothing is deleted
     out = _ours(tmp_path / "demo", "second")
-    _ours(tmp_path / "demo.prev", "first")
+    (out / "mine.txt").write_text("user's note in the newer output")
+    older = _ours(tmp_path / "demo.prev.1", "first")
+    (older / "mine.txt").write_text("user's note in the older output")
     prepare_out_dir(out)
-    assert (tmp_path / "demo.prev" / "summary.json").read_text() == "second"
+    assert (older / "summary.json").read_text() == "first"
+    assert (older / "mine.txt").read_text() == "user's note in the older output"
+    assert (tmp_path / "demo.prev.2" / "summary.json").read_text() == "second"
+    assert (tmp_path / "demo.prev.2" / "mine.txt").read_text() == "user's note in the newer output"
     assert sorted(p.name for p in out.iterdir()) == [OUTPUT_MARKER]
 
 

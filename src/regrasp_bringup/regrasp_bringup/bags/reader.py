@@ -46,7 +46,26 @@ _CORRUPT = (
     IndexError,
     AssertionError,
     OSError,
+    # a damaged length field: rosbags reads a size of up to 2**64 and asks for that much memory
+    # (MemoryError) or an offset past what a seek takes (OverflowError): found by 4 MiB of random
+    # bytes in the middle of a demo bag (issue #28)
+    OverflowError,
+    MemoryError,
+    TypeError,
+    UnicodeDecodeError,
+    ZeroDivisionError,
 )
+# What a message that names a damaged bag keeps of the library's own error text.
+_DETAIL_CHARS = 200
+RECOVER_HINT = "`regrasp bag-info BAG --recover` rebuilds what is readable into a new bag"
+
+
+def detail(exc: BaseException) -> str:
+    """The error's type and the start of its text, on one line of bounded length."""
+    text = " ".join(str(exc).split())
+    if len(text) > _DETAIL_CHARS:
+        text = text[:_DETAIL_CHARS] + "..."
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
 
 
 class BagMessage(NamedTuple):
@@ -91,8 +110,9 @@ class BagReader:
             raise BagError(f"bag '{self.path}': a file is missing: {exc}") from exc
         except _CORRUPT as exc:
             raise BagError(
-                f"bag '{self.path}' is truncated or corrupt, cannot open it: {exc}"
-            ) from exc
+                f"bag '{self.path}' is truncated or corrupt, cannot open it ({detail(exc)}); "
+                f"{RECOVER_HINT}"
+            ) from None
         self.storage = self._storage_name()
         try:
             self.typestore, self._origin = self._build_typestore()
@@ -209,18 +229,19 @@ class BagReader:
                 yield BagMessage(conn.topic, conn.msgtype, ts, bytes(data))
         except _CORRUPT as exc:
             raise BagError(
-                f"bag '{self.path}' is truncated or corrupt: reading failed: {exc}"
-            ) from exc
+                f"bag '{self.path}' is truncated or corrupt: reading failed ({detail(exc)}); "
+                f"{RECOVER_HINT}"
+            ) from None
 
     def deserialize(self, msg: BagMessage):
         """The message as a rosbags dataclass (fields named as in the .msg)."""
         try:
             return self.typestore.deserialize_cdr(msg.data, msg.msgtype)
-        except (SerdeError, struct.error, ValueError, IndexError, KeyError) as exc:
+        except (SerdeError, *_CORRUPT) as exc:
             raise BagError(
                 f"bag '{self.path}': a message on '{msg.topic}' ({msg.msgtype}) at "
-                f"{msg.timestamp_ns} ns does not deserialize: {exc}"
-            ) from exc
+                f"{msg.timestamp_ns} ns does not deserialize ({detail(exc)}); {RECOVER_HINT}"
+            ) from None
 
     def close(self) -> None:
         if self._reader is not None:
@@ -259,3 +280,12 @@ def bag_info(path: str | Path) -> dict:
                 for t in sorted(bag.topics.values(), key=lambda t: t.name)
             ],
         }
+
+
+def check_readable(path: str | Path) -> None:
+    """Open the bag and read every message once (not deserialized): a BagError with a pointer to
+    `bag-info --recover` for damage anywhere in it, before a command moves or publishes
+    anything."""
+    with BagReader(path) as bag:
+        for _ in bag.messages():
+            pass

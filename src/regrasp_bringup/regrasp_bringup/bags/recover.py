@@ -17,8 +17,10 @@ from pathlib import Path
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from regrasp_bringup.bags.errors import BagError
+from regrasp_bringup.bags.reader import detail
 from regrasp_bringup.bags.typestore import regrasp_typestore
 from regrasp_bringup.bags.writer import BagWriter
+from regrasp_common.errors import ConfigError
 
 
 def _storage_file(src: Path) -> Path:
@@ -73,7 +75,7 @@ def _mcap_records(path: Path, stop: Stop):
                     "the file ends inside this record (cut short: a killed recorder or a full "
                     "disk; or its length field is damaged)"
                     if f.tell() >= size
-                    else f"a damaged record or chunk ({type(exc).__name__}: {exc})"
+                    else f"a damaged record or chunk ({detail(exc)})"
                 )
                 return
             for r in inner:
@@ -209,6 +211,13 @@ def recover(src: str | Path, dst: str | Path | None = None) -> Recovery:
         raise BagError(f"bag '{src}' has its metadata.yaml: it was closed and needs no recovery")
     storage_file = _storage_file(src)
     dst = Path(dst) if dst is not None else src.with_name(src.name + "_recovered")
+    from regrasp_bringup.outdir import check_out_dir, mark_out_dir, prepare_out_dir
+
+    # the one output contract (regrasp_bringup.outdir): a user's directory is refused, an old
+    # recovery moved to DST.prev.N
+    check_out_dir(dst, "--out")
+    if dst.resolve() == src.resolve() or src.resolve() in dst.resolve().parents:
+        raise BagError(f"--out {dst}: is the bag '{src}' or inside it; give a new directory")
     storage = "mcap" if storage_file.suffix == ".mcap" else "sqlite3"
     stop = Stop()
     records = (
@@ -223,16 +232,22 @@ def recover(src: str | Path, dst: str | Path | None = None) -> Recovery:
     try:
         for topic, msgtype, definition, ts, data in records:
             if writer is None:
+                prepare_out_dir(dst, "bag-info --recover", "--out", create=False)
                 writer = BagWriter(dst, storage, store)
+                mark_out_dir(dst, "bag-info --recover")
             if not writer.has_topic(topic):
                 if msgtype not in store.fielddefs and definition:
                     store.register(get_types_from_msg(definition, msgtype))
                 writer.add_topic(topic, msgtype)
             writer.write(topic, ts, data)
-    except BagError:
+    except ConfigError:
         raise
-    except Exception as exc:
-        raise BagError(f"bag '{src}': recovery failed in {storage_file.name}: {exc}") from exc
+    except Exception as exc:  # never a traceback: the damage is named, what was written is kept
+        from regrasp_bringup.bags.reader import detail
+
+        raise BagError(
+            f"bag '{src}': recovery failed in {storage_file.name} ({detail(exc)})"
+        ) from None
     finally:
         if writer is not None:
             writer.close()

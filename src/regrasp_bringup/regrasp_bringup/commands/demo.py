@@ -11,9 +11,9 @@ waits for the result, watches the bar a little longer, and writes into DIR:
 With --real-time the simulator free-runs at real-time factor 1 on the system clock and every node
 runs in its own process (EventsExecutor), as on a robot; this process is the action client, the
 observer and the recorder. summary.json's `timing` says whether the graph kept its deadlines.
-A previous DIR is moved to DIR.prev first, so a run never overwrites another's files in place. Only
-the project's own outputs are moved or deleted: each holds the marker file OUTPUT_MARKER; a DIR (or
-DIR.prev) without it is refused, and nothing is moved or written before every input was checked.
+A previous DIR is moved to DIR.prev.N first (regrasp_bringup.outdir: the one output contract of
+every command), so a run never overwrites or deletes another's files; a DIR that is not a regrasp
+output is refused, and nothing is moved or written before every input was checked.
 `--inject KIND=VALUE` (repeatable) injects faults (regrasp_common.inject, docs/faults.md).
 Exit status: 0 the regrasp succeeded, 1 it ran and failed, 2 bad input.
 """
@@ -27,6 +27,9 @@ import sys
 import tempfile
 from pathlib import Path
 
+from regrasp_bringup.launcher import LAYOUTS
+from regrasp_bringup.outdir import OUTPUT_MARKER, check_out_dir, prepare_out_dir  # noqa: F401
+from regrasp_bringup.rates import REAL_TIME_CONTROL_RATE_HZ, add_rate_overrides, run_rate
 from regrasp_common.config import ConfigError, load_config, with_overrides
 from regrasp_common.inject import KINDS, check_for_run, parse_injections
 from regrasp_common.node_main import set_nice, set_rt_priority
@@ -56,6 +59,8 @@ DEMO_SECTIONS = (
 # SCHED_FIFO priority of the nodes in real time (the recorder and client one below): none by
 # default. A graph that needs more CPU than the host has starves every other process under it.
 DEFAULT_RT_PRIORITY = 0
+# Real time's layout: the loop's nodes composed in one process (docs/real_time.md: the budget).
+DEFAULT_REAL_TIME_LAYOUT = "composed"
 # Wall-clock limit of a real-time regrasp (it takes about as long as its sim time, a few seconds).
 REAL_TIME_TIMEOUT_S = 60.0
 
@@ -106,7 +111,23 @@ def add_arguments(p) -> None:
     p.add_argument(
         "--real-time",
         action="store_true",
-        help="simulator free-running at real-time factor 1 on the wall clock, one process per node",
+        help="simulator free-running at real-time factor 1 on the wall clock, the nodes in "
+        "processes of their own (--layout)",
+    )
+    p.add_argument(
+        "--layout",
+        choices=LAYOUTS,
+        default=None,
+        help="with --real-time: which process each node runs in: composed (the default: the "
+        "loop's nodes in one process, the tracker in its own) or per-node",
+    )
+    p.add_argument(
+        "--control-rate",
+        type=float,
+        default=None,
+        metavar="HZ",
+        help=f"the control loop's rate (default: {REAL_TIME_CONTROL_RATE_HZ:g} Hz in real time, "
+        "the config's loop.control_rate in lockstep); at least the camera's rate",
     )
     p.add_argument(
         "--nice",
@@ -141,33 +162,6 @@ def add_arguments(p) -> None:
     )
 
 
-# Every directory the project writes holds this file; only such directories are moved or deleted.
-OUTPUT_MARKER = ".regrasp-output"
-
-
-def _is_ours(d: Path) -> bool:
-    return (d / OUTPUT_MARKER).is_file()
-
-
-def check_out_dir(out: Path) -> None:
-    """Refuse (ConfigError) an --out that is not a directory this project wrote, before anything
-    moves."""
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out {out}: exists and is not a directory")
-    if out.is_dir() and any(out.iterdir()) and not _is_ours(out):
-        raise ConfigError(
-            f"--out {out}: the directory exists, is not empty and is not a regrasp output (no "
-            f"{OUTPUT_MARKER} in it): refusing to move or write over it; choose another --out"
-        )
-    prev = out.with_name(out.name + ".prev")
-    if out.is_dir() and any(out.iterdir()) and prev.exists():
-        if not prev.is_dir() or not _is_ours(prev):
-            raise ConfigError(
-                f"--out {out}: the previous output would go to {prev}, which exists and is not a "
-                f"regrasp output (no {OUTPUT_MARKER}): refusing to delete it; move it away"
-            )
-
-
 def check_inputs(args):
     config = args.config or default_config()
     cfg = load_config(config, sections=DEMO_SECTIONS)
@@ -175,7 +169,13 @@ def check_inputs(args):
     with_overrides(cfg, {"sim.seed": args.seed})
     injection = parse_injections(args.inject)
     check_for_run(injection, hardware_gripper=args.hardware_gripper)
-    if getattr(args, "real_time", False) and injection.kills:
+    real_time = getattr(args, "real_time", False)
+    if getattr(args, "layout", None) is not None and not real_time:
+        raise ConfigError(f"--layout {args.layout} needs --real-time (lockstep runs in this process)")
+    args.rate = run_rate(config, getattr(args, "control_rate", None), real_time)
+    if args.rate is not None:
+        cfg = with_overrides(cfg, {"loop.control_rate": args.rate})
+    if real_time and injection.kills:
         # the kills act on nodes of this process; in real time every node has its own
         raise ConfigError(
             f"--inject {', '.join(injection.specs)}: kill= is not supported with --real-time "
@@ -207,25 +207,6 @@ def check_inputs(args):
     except ValueError as exc:
         raise ConfigError(f"--namespace: {exc}") from exc
     return config, cfg, y0, yd
-
-
-def _move_aside(out: Path) -> None:
-    """The previous output (ours: check_out_dir said so) to DIR.prev, replacing an older one of
-    ours."""
-    if out.exists() and any(out.iterdir()):
-        prev = out.with_name(out.name + ".prev")
-        if prev.exists():
-            shutil.rmtree(prev)
-        out.rename(prev)
-
-
-def prepare_out_dir(out: Path) -> None:
-    _move_aside(out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / OUTPUT_MARKER).write_text("written by `regrasp`; this directory may be replaced\n")
-    except OSError as exc:
-        raise ConfigError(f"--out {out}: cannot create the directory: {exc}") from exc
 
 
 def add_estimate_truth(summary: dict, cfg) -> None:
@@ -262,8 +243,10 @@ def _start_nodes(
     prio: int = 0,
     namespace: str = "",
     nice: int = 0,
+    layout: str = "composed",
 ):
-    """Real time: every node of the graph in its own process, on the system clock."""
+    """Real time: the graph's nodes in processes of their own (the layout), on the system
+    clock."""
     from regrasp_bringup.launcher import Launcher
 
     remaps = {}
@@ -282,6 +265,7 @@ def _start_nodes(
         log_dir=out / "logs",
         rt_priority=prio,
         nice=nice,
+        layout=layout,
     )
     launcher.start()
     return launcher
@@ -308,7 +292,7 @@ def run(args) -> int:
     config, cfg, y0, yd = check_inputs(args)
     arm = args.arm or cfg.sim.arm
     out = Path(args.out)
-    prepare_out_dir(out)
+    prepare_out_dir(out, "demo")
     bag_dir = (
         (out / "bag")
         if not args.no_record
@@ -320,6 +304,7 @@ def run(args) -> int:
     from regrasp_bringup.session import RECORDED_LOOP_TOPICS, RegraspSession
 
     overrides = {"sim": {"sim.seed": int(args.seed), **args.injection.sim_parameters()}}
+    add_rate_overrides(overrides, args.rate)
     if args.controller:
         overrides["supervisor"] = {"controller_variant": args.controller}
     if args.fast:
@@ -347,6 +332,7 @@ def run(args) -> int:
             prio,
             args.namespace,
             args.nice,
+            args.layout or DEFAULT_REAL_TIME_LAYOUT,
         )
         # the recorder must keep up (below the nodes under SCHED_FIFO)
         why = set_nice(args.nice) or set_rt_priority(max(prio - 1, 0))
@@ -405,6 +391,8 @@ def run(args) -> int:
             "namespace": args.namespace,
             "real_time": real_time,
             "executor": executor,
+            "layout": (args.layout or DEFAULT_REAL_TIME_LAYOUT) if real_time else "in-process",
+            "control_rate_hz": cfg.loop.control_rate,
             "rt_priority": prio,
             "nice": getattr(args, "nice", 0),
             "y0": y0,

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import json
 import math
-from pathlib import Path
 
-from regrasp_common.config import ConfigError, load_config, parse_override, with_overrides
+from regrasp_bringup.outdir import check_out_dir, prepare_out_dir
+from regrasp_common.config import load_config, parse_override, with_overrides
 from regrasp_common.variants import VARIANTS
 
 EXIT_OK, EXIT_FAILED = 0, 1
@@ -67,14 +67,11 @@ def run(args) -> int:
     if overrides:
         cfg = with_overrides(cfg, overrides)  # refuses y0 / yd outside [0, L] like the file would
     variant = args.controller or (cfg.controller.variant if cfg.controller else "regrasp")
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ConfigError(f"--out {out}: cannot create the directory: {exc}") from exc
+    out = check_out_dir(args.out)  # refused (exit 2) before the run: see regrasp_bringup.outdir
 
     from regrasp_control.core.runner import run_regrasp
 
+    prepare_out_dir(out, "model")
     res = run_regrasp(cfg, controller=variant, seed=args.seed)
     summary = res.summary()
     summary["config"] = str(args.config)

@@ -187,6 +187,9 @@ def run(args) -> int:
 
     if not (args.rate > 0):
         raise BagError(f"replay of '{args.bag}': --rate {args.rate} must be positive")
+    from regrasp_bringup.bags.reader import check_readable
+
+    check_readable(args.bag)  # damage anywhere: exit 2 before anything is published
     rclpy.init()
     node = None
     try:

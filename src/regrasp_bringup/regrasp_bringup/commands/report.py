@@ -26,8 +26,13 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    from regrasp_bringup.bags.reader import check_readable
+    from regrasp_bringup.outdir import check_out_dir, prepare_out_dir
     from regrasp_bringup.reporting import write_report
 
+    check_out_dir(args.out)
+    check_readable(args.bag)  # BagError (exit 2, with a pointer to --recover) before DIR moves
+    prepare_out_dir(args.out, "report")
     summary = write_report(args.bag, args.out, tolerance_m=args.tolerance)
     keys = (
         "success",

@@ -227,11 +227,9 @@ def run(args) -> int:
     )
     if args.plant == "model" and args.velocity_window is None and cfg.plant.velocity_window < 1:
         raise ConfigError("plant.velocity_window must be >= 1")
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ConfigError(f"--out {out}: cannot create the directory: {exc}") from exc
+    from regrasp_bringup.outdir import check_out_dir, prepare_out_dir
+
+    out = check_out_dir(args.out)  # refused (exit 2) before the campaign: regrasp_bringup.outdir
 
     if args.scheduler is not None and not (
         args.scheduler.startswith(("tcp://", "tls://", "inproc://")) or args.scheduler == "local"
@@ -242,6 +240,7 @@ def run(args) -> int:
         )
     scheduler = f"local:{args.workers}" if args.scheduler == "local" else args.scheduler
     draws = draw_runs(cfg, args.n, args.seed, mismatch, noise, rate, latency, args.toss_error)
+    prepare_out_dir(out, "sweep")
     config_path = os.path.abspath(args.config)
     if args.plant == "sim":
         # Every node of the graph (the supervisor too) reads the file with --set and the camera's
