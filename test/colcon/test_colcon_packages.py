@@ -121,3 +121,17 @@ def test_pyproject_declares_every_third_party_import():
                 if name != "regrasp" and name not in declared:
                     missing[mod] = name
     assert not missing, f"imported but not in pyproject.toml's dependencies: {missing}"
+
+
+@pytest.mark.parametrize("package", PYTHON_PACKAGES)
+def test_every_folder_of_python_modules_is_a_regular_package(package):
+    """setup.py's find_packages() installs only folders with an __init__.py: a namespace folder
+    works in the editable venv and is missing from a colcon install space (as
+    regrasp_perception was). `make colcon-check` proves the install; this is its fast half."""
+    root = SRC / package / package
+    missing = sorted(
+        str(d.relative_to(SRC))
+        for d in [root, *(p.parent for p in root.rglob("*.py"))]
+        if not (d / "__init__.py").is_file()
+    )
+    assert not missing, f"no __init__.py in {sorted(set(missing))}"
