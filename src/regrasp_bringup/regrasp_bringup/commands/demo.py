@@ -27,9 +27,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from regrasp_bringup.launcher import LAYOUTS
 from regrasp_bringup.outdir import OUTPUT_MARKER, check_out_dir, prepare_out_dir  # noqa: F401
-from regrasp_bringup.rates import REAL_TIME_CONTROL_RATE_HZ, add_rate_overrides, run_rate
 from regrasp_common.config import ConfigError, load_config, with_overrides
 from regrasp_common.inject import KINDS, check_for_run, parse_injections
 from regrasp_common.node_main import set_nice, set_rt_priority
@@ -59,8 +57,6 @@ DEMO_SECTIONS = (
 # SCHED_FIFO priority of the nodes in real time (the recorder and client one below): none by
 # default. A graph that needs more CPU than the host has starves every other process under it.
 DEFAULT_RT_PRIORITY = 0
-# Real time's layout: the loop's nodes composed in one process (docs/real_time.md: the budget).
-DEFAULT_REAL_TIME_LAYOUT = "composed"
 # Wall-clock limit of a real-time regrasp (it takes about as long as its sim time, a few seconds).
 REAL_TIME_TIMEOUT_S = 60.0
 
@@ -111,23 +107,7 @@ def add_arguments(p) -> None:
     p.add_argument(
         "--real-time",
         action="store_true",
-        help="simulator free-running at real-time factor 1 on the wall clock, the nodes in "
-        "processes of their own (--layout)",
-    )
-    p.add_argument(
-        "--layout",
-        choices=LAYOUTS,
-        default=None,
-        help="with --real-time: which process each node runs in: composed (the default: the "
-        "loop's nodes in one process, the tracker in its own) or per-node",
-    )
-    p.add_argument(
-        "--control-rate",
-        type=float,
-        default=None,
-        metavar="HZ",
-        help=f"the control loop's rate (default: {REAL_TIME_CONTROL_RATE_HZ:g} Hz in real time, "
-        "the config's loop.control_rate in lockstep); at least the camera's rate",
+        help="simulator free-running at real-time factor 1 on the wall clock, one process per node",
     )
     p.add_argument(
         "--nice",
@@ -169,13 +149,7 @@ def check_inputs(args):
     with_overrides(cfg, {"sim.seed": args.seed})
     injection = parse_injections(args.inject)
     check_for_run(injection, hardware_gripper=args.hardware_gripper)
-    real_time = getattr(args, "real_time", False)
-    if getattr(args, "layout", None) is not None and not real_time:
-        raise ConfigError(f"--layout {args.layout} needs --real-time (lockstep runs in this process)")
-    args.rate = run_rate(config, getattr(args, "control_rate", None), real_time)
-    if args.rate is not None:
-        cfg = with_overrides(cfg, {"loop.control_rate": args.rate})
-    if real_time and injection.kills:
+    if getattr(args, "real_time", False) and injection.kills:
         # the kills act on nodes of this process; in real time every node has its own
         raise ConfigError(
             f"--inject {', '.join(injection.specs)}: kill= is not supported with --real-time "
@@ -243,10 +217,8 @@ def _start_nodes(
     prio: int = 0,
     namespace: str = "",
     nice: int = 0,
-    layout: str = "composed",
 ):
-    """Real time: the graph's nodes in processes of their own (the layout), on the system
-    clock."""
+    """Real time: every node of the graph in its own process, on the system clock."""
     from regrasp_bringup.launcher import Launcher
 
     remaps = {}
@@ -265,7 +237,6 @@ def _start_nodes(
         log_dir=out / "logs",
         rt_priority=prio,
         nice=nice,
-        layout=layout,
     )
     launcher.start()
     return launcher
@@ -304,7 +275,6 @@ def run(args) -> int:
     from regrasp_bringup.session import RECORDED_LOOP_TOPICS, RegraspSession
 
     overrides = {"sim": {"sim.seed": int(args.seed), **args.injection.sim_parameters()}}
-    add_rate_overrides(overrides, args.rate)
     if args.controller:
         overrides["supervisor"] = {"controller_variant": args.controller}
     if args.fast:
@@ -332,7 +302,6 @@ def run(args) -> int:
             prio,
             args.namespace,
             args.nice,
-            args.layout or DEFAULT_REAL_TIME_LAYOUT,
         )
         # the recorder must keep up (below the nodes under SCHED_FIFO)
         why = set_nice(args.nice) or set_rt_priority(max(prio - 1, 0))
@@ -391,8 +360,6 @@ def run(args) -> int:
             "namespace": args.namespace,
             "real_time": real_time,
             "executor": executor,
-            "layout": (args.layout or DEFAULT_REAL_TIME_LAYOUT) if real_time else "in-process",
-            "control_rate_hz": cfg.loop.control_rate,
             "rt_priority": prio,
             "nice": getattr(args, "nice", 0),
             "y0": y0,
