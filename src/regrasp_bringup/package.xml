@@ -14,19 +14,18 @@
   <exec_depend>regrasp_sim</exec_depend>
   <exec_depend>regrasp_interfaces</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
-  <exec_depend>python3-apsw</exec_depend>
-  <exec_depend>python3-dask</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-mcap</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
-  <exec_depend>python3-rosbags</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>regrasp_description</exec_depend>
   <exec_depend>regrasp_hardware</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <!-- apsw, dask, distributed and mcap have no rosdistro key: pip installs them (README's pip
+       line; test/regrasp_testing/rosdep.py) -->
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -23,7 +23,7 @@
   <exec_depend>regrasp_perception</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <!-- the gains are checked against python-control's lqr/dlqr -->
-  <test_depend>python3-control</test_depend>
+  <test_depend>python-control-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

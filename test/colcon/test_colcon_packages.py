@@ -12,29 +12,13 @@ from pathlib import Path
 import pytest
 
 from regrasp_bringup.executables import EXECUTABLES
+from regrasp_testing.rosdep import PIP_ONLY, ROSDEP
 
 REPO = Path(__file__).resolve().parents[2]
 SRC = REPO / "src"
 PYTHON_PACKAGES = sorted(
     p.parent.name for p in SRC.glob("*/setup.py") if (p.parent / "package.xml").is_file()
 )
-# Python module -> the rosdep key package.xml names for it (ROS packages: their own name).
-ROSDEP = {
-    "numpy": "python3-numpy",
-    "cv2": "python3-opencv",
-    "yaml": "python3-yaml",
-    "matplotlib": "python3-matplotlib",
-    "control": "python3-control",
-    "pybullet": "python3-pybullet",
-    "pybullet_data": "python3-pybullet",
-    "rosbags": "python3-rosbags",
-    "mcap": "python3-mcap",
-    "tqdm": "python3-tqdm",
-    "dask": "python3-dask",
-    "distributed": "python3-dask",
-    "scipy": "python3-scipy",
-    "apsw": "python3-apsw",
-}
 
 
 def imports_of(package: str) -> set[str]:
@@ -67,7 +51,10 @@ def setup_call(package: str) -> ast.Call:
 
 @pytest.mark.parametrize("package", PYTHON_PACKAGES)
 def test_package_xml_names_every_import(package):
-    missing = {ROSDEP.get(m, m) for m in imports_of(package)} - depends_of(package)
+    """Each import has its rosdep key (or, a ROS package, its name) in package.xml; the modules
+    that no rosdistro key installs (PIP_ONLY) are on README's pip line instead."""
+    wanted = {ROSDEP.get(m, m) for m in imports_of(package) if m not in PIP_ONLY}
+    missing = wanted - depends_of(package)
     assert not missing, f"{package}/package.xml lacks exec_depend on {sorted(missing)}"
 
 
