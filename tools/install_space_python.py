@@ -4,20 +4,20 @@
     python -I -S install_space_python.py INSTALL VENV SOURCES import SRC_DIR
 
 Paths are compared as given, links not followed (the venv may lie inside the repository: its
-entries are reached through the links). `-I` drops PYTHONPATH, the user site and the script's folder, `-S` the site-packages of the
-interpreter (and with them the venv's `.pth` files). This script then puts on sys.path, in order:
-the install space's site-packages (what `source install/setup.bash` gives), and a copy of the
-venv's site-packages made of links to every entry but the editable install of this repository
-(`__editable__*` and the `regrasp` dist-info), whose `.pth` files it processes as site would
-(rclpy's wheels, pinocchio's cmeel prefix). So a module of src/ that colcon did not install cannot
-be imported from the source tree; a path inside one of SOURCES (folders, `:`-separated: the
-repository, the workspace's src/) on sys.path, or a regrasp module imported from outside INSTALL,
-is an error.
+entries are reached through the links). `-I` drops PYTHONPATH, the user site and the script's
+folder, `-S` the site-packages of the interpreter (and with them the venv's `.pth` files). This
+script then puts on sys.path, in order: the install space's site-packages (what `source
+install/setup.bash` gives), and a copy of the venv's site-packages made of links to every entry
+but the editable install of this repository (`__editable__*` and the `regrasp` dist-info), whose
+`.pth` files it processes as site would (rclpy's wheels, pinocchio's cmeel prefix). So a module
+of src/ that colcon did not install cannot be imported from the source tree; a path inside one
+of SOURCES (folders, `:`-separated: the repository, the workspace's src/) on sys.path, or a
+regrasp module imported from outside INSTALL, is an error.
 
-`run` executes an installed executable (lib/<package>/<executable>) as its `__main__`.
-`import` imports every module of the install space's regrasp_* packages, and compares them with
-the modules of SRC_DIR/*/<package>/ (the ROS packages of the source tree): each module of the
-source tree must be installed. Exit 0 when all is well, 1 with the list of what is not.
+`run` executes an installed executable (lib/<package>/<executable>) as its `__main__`. `import`
+imports every module of the install space's regrasp_* packages, and compares them with the
+modules of SRC_DIR/*/<package>/ (the ROS packages of the source tree): each module of the source
+tree must be installed. Exit 0 when all is well, 1 with the list of what is not.
 """
 
 from __future__ import annotations

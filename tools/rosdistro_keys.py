@@ -5,9 +5,10 @@
 ROSDISTRO_CLONE is a git clone of github.com/ros/rosdistro (nothing is fetched: this tool reads
 the clone's HEAD with git). The list holds every key of rosdep/base.yaml and rosdep/python.yaml
 that resolves on Ubuntu 24.04 noble, Jazzy's platform (a rule for `ubuntu`, for `noble` or `*`,
-that is not null: rosdep resolves a key only where it has a rule), then every package released in jazzy/distribution.yaml, one a line:
-`KEY<TAB>SOURCE`. test/colcon/test_colcon_rosdep.py checks every dependency of the package.xml
-files against it. Regenerate it from a newer clone to take in keys added since.
+that is not null: rosdep resolves a key only where it has a rule), then every package released
+in jazzy/distribution.yaml, one a line: `KEY<TAB>SOURCE`. test/colcon/test_colcon_rosdep.py
+checks every dependency of the package.xml files against it. Regenerate it from a newer clone to
+take in keys added since.
 """
 
 from __future__ import annotations
@@ -69,8 +70,8 @@ def main() -> int:
     rows += sorted((p, DISTRIBUTION) for p in released)
     print(f"# rosdistro keys: github.com/ros/rosdistro at commit {head[0]} ({head[1]}).")
     print("# Written by `python tools/rosdistro_keys.py ROSDISTRO_CLONE`: the keys of")
-    print("# rosdep/base.yaml and rosdep/python.yaml that resolve on ubuntu noble, and the packages")
-    print("# released in jazzy/distribution.yaml. Do not edit by hand; regenerate from a clone.")
+    print("# rosdep/base.yaml and rosdep/python.yaml that resolve on ubuntu noble, and the")
+    print("# packages released in jazzy/distribution.yaml. Do not edit by hand: regenerate it.")
     for key, src in rows:
         print(f"{key}\t{src}")
     return 0

@@ -57,9 +57,7 @@ def test_import_mode_names_each_module_of_src_that_is_not_installed(tmp_path):
     (src / "regrasp_a" / "regrasp_a" / "__init__.py").write_text("")
     (src / "regrasp_a" / "regrasp_a" / "kept.py").write_text("")
     (src / "regrasp_a" / "regrasp_a" / "left_out.py").write_text("")
-    install = fake_install(
-        tmp_path, {"regrasp_a/__init__.py": "", "regrasp_a/kept.py": "X = 1\n"}
-    )
+    install = fake_install(tmp_path, {"regrasp_a/__init__.py": "", "regrasp_a/kept.py": "X = 1\n"})
     out = iso(install, "import", str(src), cwd=tmp_path)
     assert out.returncode == 1
     assert "not installed: regrasp_a.left_out" in out.stderr

@@ -10,9 +10,9 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+from regrasp_testing.rosdep import PIP_ONLY, ROSDEP
 
 from regrasp_bringup.executables import EXECUTABLES
-from regrasp_testing.rosdep import PIP_ONLY, ROSDEP
 
 REPO = Path(__file__).resolve().parents[2]
 SRC = REPO / "src"

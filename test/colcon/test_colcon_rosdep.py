@@ -10,7 +10,6 @@ import re
 import xml.etree.ElementTree as ET
 
 import pytest
-
 from regrasp_testing.rosdep import KEYS_FILE, PIP_ONLY, REPO, ROSDEP, rosdistro_keys
 
 SRC = REPO / "src"
