@@ -11,6 +11,16 @@ import importlib
 import sys
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+# A bad-input message is one line of at most this many characters (issue #28: a message that
+# embedded an expanded YAML alias bomb ran to gigabytes).
+MAX_MESSAGE_CHARS = 1000
+
+
+def one_line(message: str, limit: int = MAX_MESSAGE_CHARS) -> str:
+    """`message` on one line (whitespace runs, newlines too, become one space), cut to `limit`."""
+    text = " ".join(str(message).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
 
 # name -> (module, one-line help). A module has `add_arguments(parser)` and `run(args) -> int`.
 SUBCOMMANDS: dict[str, tuple[str, str]] = {
@@ -67,7 +77,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(available[args.command].run(args))
     except ConfigError as exc:
-        print(f"regrasp {args.command}: bad input: {exc}", file=sys.stderr)
+        print(one_line(f"regrasp {args.command}: bad input: {exc}"), file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         return 130

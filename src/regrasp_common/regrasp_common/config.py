@@ -10,6 +10,12 @@ same place (regrasp_common.params) and a bad value is refused with the same mess
 Refused before anything moves, naming the bad value: a missing key, an unknown key (a typo, with
 the closest known key suggested), a value of the wrong type or out of range, and the cross-field
 rules of `RegraspConfig.validate` (y_d inside [0, L], mu >= nu, ...).
+
+What the loader itself refuses (issue #28), each with one message of bounded length: a file that is
+not UTF-8 text (binary), larger than MAX_FILE_BYTES, or not YAML; an integer too long for Python to
+read (over sys.int_max_str_digits digits); YAML aliases past MAX_ALIASES, a document that expands
+(aliases followed) to more than MAX_EXPANDED_NODES nodes (an anchor bomb, "billion laughs") and a
+recursive alias. A value is shown in messages by spec.show (at most a line).
 """
 
 from __future__ import annotations
@@ -42,10 +48,106 @@ from regrasp_common.sections.perception import Tracker
 from regrasp_common.sections.realism import Realism
 from regrasp_common.sections.recovery import Recovery
 from regrasp_common.sections.sim import Camera, Sim
-from regrasp_common.spec import check_choices, section_from_mapping, section_to_mapping
+from regrasp_common.spec import check_choices, section_from_mapping, section_to_mapping, show
 
 WILDCARD = "/**"
 ROS_PARAMETERS = "ros__parameters"
+
+
+# Limits of the YAML loader: a params file of this project is a few KiB with no aliases.
+MAX_FILE_BYTES = 1 << 20
+MAX_ALIASES = 100
+MAX_EXPANDED_NODES = 100_000
+# What a message keeps of the YAML library's own error text.
+_YAML_DETAIL_CHARS = 300
+
+
+class _BoundedLoader(yaml.SafeLoader):
+    """yaml.SafeLoader that counts aliases (compose_node sees each alias event once)."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self.aliases = 0
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            self.aliases += 1
+            if self.aliases > MAX_ALIASES:
+                raise _YamlLimit(f"more than {MAX_ALIASES} YAML aliases (*name)")
+        return super().compose_node(parent, index)
+
+
+class _YamlLimit(Exception):
+    pass
+
+
+def _expanded_nodes(root) -> int:
+    """Nodes of the document with every alias followed (shared nodes counted each time), computed
+    without expanding it; raises _YamlLimit past MAX_EXPANDED_NODES or on a recursive alias."""
+    sizes: dict[int, int] = {}
+    active: set[int] = set()
+
+    def size(node) -> int:
+        key = id(node)
+        if key in sizes:
+            return sizes[key]
+        if key in active:
+            raise _YamlLimit("a recursive YAML alias (a node that contains itself)")
+        active.add(key)
+        n = 1
+        if isinstance(node, yaml.SequenceNode):
+            for child in node.value:
+                n += size(child)
+                if n > MAX_EXPANDED_NODES:
+                    break
+        elif isinstance(node, yaml.MappingNode):
+            for k, v in node.value:
+                n += size(k) + size(v)
+                if n > MAX_EXPANDED_NODES:
+                    break
+        active.discard(key)
+        if n > MAX_EXPANDED_NODES:
+            raise _YamlLimit(
+                f"the document expands (aliases followed) to more than {MAX_EXPANDED_NODES} "
+                "values: an alias bomb?"
+            )
+        sizes[key] = n
+        return n
+
+    return size(root)
+
+
+def _yaml_detail(exc: BaseException) -> str:
+    text = " ".join(str(exc).split())
+    return text if len(text) <= _YAML_DETAIL_CHARS else text[:_YAML_DETAIL_CHARS] + "..."
+
+
+def safe_load_bounded(text: str):
+    """yaml.safe_load within the limits above; raises yaml.YAMLError, _YamlLimit or ValueError
+    (an integer of too many digits) for the caller to name."""
+    loader = _BoundedLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _expanded_nodes(node)
+        return loader.construct_document(node)
+    finally:
+        loader.dispose()
+
+
+def load_yaml_text(text: str, where: str, error: type[Exception] = ConfigError):
+    """`text` read as YAML by safe_load_bounded; every failure is `error` naming `where`."""
+    try:
+        return safe_load_bounded(text)
+    except yaml.YAMLError as exc:
+        raise error(f"{where} is not valid YAML: {_yaml_detail(exc)}") from None
+    except _YamlLimit as exc:
+        raise error(f"{where} is refused: {exc}") from None
+    except RecursionError:
+        raise error(f"{where} is refused: its values nest too deeply") from None
+    except ValueError as exc:  # int('1' * 5000): past sys.int_max_str_digits
+        raise error(f"{where} holds a value that cannot be read: {_yaml_detail(exc)}") from None
 
 
 def read_yaml_mapping(
@@ -53,12 +155,25 @@ def read_yaml_mapping(
 ) -> dict:
     """A YAML file that must hold a mapping; `error` names the file and what is wrong with it."""
     p = Path(path)
-    if not p.is_file():
-        raise error(f"{what} '{p}' does not exist")
     try:
-        doc = yaml.safe_load(p.read_text())
-    except yaml.YAMLError as exc:
-        raise error(f"{what} '{p}' is not valid YAML: {exc}") from exc
+        if not p.is_file():
+            raise error(f"{what} '{p}' does not exist or is not a regular file")
+        size = p.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise error(f"{what} '{p}' is {size} bytes, over the {MAX_FILE_BYTES} a config may be")
+        raw = p.read_bytes()
+    except OSError as exc:
+        raise error(f"{what} '{p}' cannot be read: {exc.strerror or exc}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(
+            f"{what} '{p}' is not UTF-8 text (a binary file?): byte {exc.start} is "
+            f"0x{raw[exc.start]:02x}"
+        ) from None
+    if "\0" in text:
+        raise error(f"{what} '{p}' is not text: it holds a NUL byte at {text.index(chr(0))}")
+    doc = load_yaml_text(text, f"{what} '{p}'", error)
     if not isinstance(doc, Mapping):
         raise error(f"{what} '{p}' must hold a mapping, got {type(doc).__name__}")
     return dict(doc)
@@ -187,7 +302,7 @@ def config_from_mapping(
         close = difflib.get_close_matches(str(unknown[0]), list(SECTIONS), n=1)
         hint = f" (did you mean '{close[0]}'?)" if close else ""
         raise ConfigError(
-            f"unknown section '{unknown[0]}'{hint}; known sections: {', '.join(SECTIONS)}"
+            f"unknown section {show(unknown[0])}{hint}; known sections: {', '.join(SECTIONS)}"
         )
     wanted = set(sections) | {"bar", "friction", "task"}
     built = {}
@@ -226,11 +341,11 @@ def with_overrides(cfg: RegraspConfig, overrides: Mapping[str, Any]) -> RegraspC
     for dotted, value in overrides.items():
         section, sep, key = str(dotted).partition(".")
         if not sep or not key:
-            raise ConfigError(f"override '{dotted}' must be written section.key")
+            raise ConfigError(f"override {show(dotted)} must be written section.key")
         if section not in SECTIONS:
             close = difflib.get_close_matches(section, list(SECTIONS), n=1)
             hint = f" (did you mean '{close[0]}'?)" if close else ""
-            raise ConfigError(f"unknown section '{section}' in override '{dotted}'{hint}")
+            raise ConfigError(f"unknown section {show(section)} in override {show(dotted)}{hint}")
         data.setdefault(section, {})[key] = value
     sections = [name for name in SECTIONS if name in data]
     return config_from_mapping(data, sections=sections, source=cfg.source)
@@ -240,10 +355,8 @@ def parse_override(text: str) -> tuple[str, Any]:
     """`section.key=value` (the value read as YAML: 0.1, true, [1, 2]) for command-line
     overrides."""
     key, sep, raw = text.partition("=")
+    shown = show(text)
     if not sep:
-        raise ConfigError(f"override {text!r} must be written section.key=value")
-    try:
-        value = yaml.safe_load(raw)
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"override {text!r}: the value is not valid YAML: {exc}") from exc
+        raise ConfigError(f"override {shown} must be written section.key=value")
+    value = load_yaml_text(raw, f"override {shown}: the value")
     return key.strip(), value

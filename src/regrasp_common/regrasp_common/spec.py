@@ -9,6 +9,7 @@ import dataclasses
 import difflib
 import functools
 import math
+import reprlib
 import types
 import typing
 from dataclasses import field, fields
@@ -47,6 +48,30 @@ def spec(
     return field(default=default, metadata=meta)
 
 
+# A value in a message: at most SHOW_CHARS characters, nested containers cut short (an alias bomb's
+# value is a tree of shared lists whose full repr runs to gigabytes: issue #28).
+SHOW_CHARS = 80
+_SHOW = reprlib.Repr()
+_SHOW.maxlevel, _SHOW.maxlist, _SHOW.maxtuple, _SHOW.maxdict = 2, 4, 4, 4
+_SHOW.maxstring, _SHOW.maxlong, _SHOW.maxother = 60, 40, 60
+
+
+def show(value) -> str:
+    """A bounded, one-line repr of a value for an error message."""
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 128:
+        try:
+            digits = len(str(abs(value)))
+        except ValueError:  # past sys.int_max_str_digits
+            digits = int(value.bit_length() * 0.30103) + 1
+        return f"an integer of {digits} digits"
+    try:
+        text = _SHOW.repr(value)
+    except Exception:  # a repr that fails: say what it is
+        text = f"<{type(value).__name__}>"
+    text = " ".join(text.split())
+    return text if len(text) <= SHOW_CHARS else text[: SHOW_CHARS - 3] + "..."
+
+
 def _type_name(tp) -> str:
     return getattr(tp, "__name__", str(tp))
 
@@ -65,6 +90,11 @@ def optional_type(tp):
     return tp, False
 
 
+# An int field's values fit a ROS integer parameter (int64); a list field holds at most MAX_LIST.
+MAX_INT = 2**63 - 1
+MAX_LIST = 10_000
+
+
 def _coerce(section: str, name: str, tp, value):
     where = key_name(section, name)
     tp, optional = optional_type(tp)
@@ -73,27 +103,36 @@ def _coerce(section: str, name: str, tp, value):
     origin = typing.get_origin(tp)
     if tp is bool:
         if not isinstance(value, bool):
-            raise ConfigError(f"{where} must be true or false, got {value!r}")
+            raise ConfigError(f"{where} must be true or false, got {show(value)}")
         return value
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError(f"{where} must be a number, got {value!r}")
-        value = float(value)
+            raise ConfigError(f"{where} must be a number, got {show(value)}")
+        try:
+            value = float(value)
+        except OverflowError:  # an integer such as 10**400: no float holds it
+            raise ConfigError(
+                f"{where} must be a finite number (|x| < 1.8e308), got {show(value)}"
+            ) from None
         if not math.isfinite(value):
-            raise ConfigError(f"{where} must be finite, got {value!r}")
+            raise ConfigError(f"{where} must be finite, got {show(value)}")
         return value
     if tp is int:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise ConfigError(f"{where} must be an integer, got {value!r}")
+            raise ConfigError(f"{where} must be an integer, got {show(value)}")
+        if not -MAX_INT <= value <= MAX_INT:
+            raise ConfigError(f"{where} must be an integer within +-2**63, got {show(value)}")
         return value
     if tp is str:
         if not isinstance(value, str):
-            raise ConfigError(f"{where} must be a string, got {value!r}")
+            raise ConfigError(f"{where} must be a string, got {show(value)}")
         return value
     if origin is list:
         (item_tp,) = typing.get_args(tp)
         if not isinstance(value, (list, tuple)):
-            raise ConfigError(f"{where} must be a list, got {value!r}")
+            raise ConfigError(f"{where} must be a list, got {show(value)}")
+        if len(value) > MAX_LIST:
+            raise ConfigError(f"{where} must be a list of at most {MAX_LIST}, got {len(value)}")
         return [_coerce(section, f"{name}[{i}]", item_tp, v) for i, v in enumerate(value)]
     raise ConfigError(f"{where}: unsupported type {_type_name(tp)}")
 
@@ -101,14 +140,14 @@ def _coerce(section: str, name: str, tp, value):
 def _check_choice(where: str, value, meta) -> None:
     choices = meta.get("choices")
     if choices is not None and value not in choices:
-        raise ConfigError(f"{where} = {value!r} is not one of {', '.join(choices)}")
+        raise ConfigError(f"{where} = {show(value)} is not one of {', '.join(choices)}")
 
 
 def _check_range(where: str, value, meta) -> None:
     _check_choice(where, value, meta)
     values = value if isinstance(value, list) else [value]
     if meta.get("length") is not None and isinstance(value, list) and len(value) != meta["length"]:
-        raise ConfigError(f"{where} must have {meta['length']} values, got {value!r}")
+        raise ConfigError(f"{where} must have {meta['length']} values, got {show(value)}")
     for v in values:
         if not isinstance(v, (int, float)) or isinstance(v, bool):
             continue
@@ -116,10 +155,10 @@ def _check_range(where: str, value, meta) -> None:
         unit = f" {meta['unit']}" if meta.get("unit") else ""
         if lo is not None and (v < lo or (meta.get("lo_open") and v == lo)):
             op = ">" if meta.get("lo_open") else ">="
-            raise ConfigError(f"{where} = {v!r}{unit} is out of range: it must be {op} {lo}")
+            raise ConfigError(f"{where} = {show(v)}{unit} is out of range: it must be {op} {lo}")
         if hi is not None and (v > hi or (meta.get("hi_open") and v == hi)):
             op = "<" if meta.get("hi_open") else "<="
-            raise ConfigError(f"{where} = {v!r}{unit} is out of range: it must be {op} {hi}")
+            raise ConfigError(f"{where} = {show(v)}{unit} is out of range: it must be {op} {hi}")
 
 
 def field_value(section: str, name: str, tp, value, meta):
@@ -133,15 +172,16 @@ def field_value(section: str, name: str, tp, value, meta):
 def section_from_mapping(cls, section: str, data: Mapping[str, Any]):
     """Build one section dataclass from a mapping, refusing missing, unknown and bad keys."""
     if not isinstance(data, Mapping):
-        raise ConfigError(f"section '{section}' must be a mapping of keys, got {data!r}")
+        raise ConfigError(f"section '{section}' must be a mapping of keys, got {show(data)}")
     hints = typing.get_type_hints(cls)
     known = {f.name: f for f in fields(cls)}
     unknown = [k for k in data if k not in known]
     if unknown:
         k = unknown[0]
-        close = difflib.get_close_matches(str(k), list(known), n=1)
+        close = difflib.get_close_matches(str(k)[:200], list(known), n=1)
         hint = f" (did you mean '{section}.{close[0]}'?)" if close else ""
-        raise ConfigError(f"unknown key '{section}.{k}'{hint}; known keys: {', '.join(known)}")
+        key = k if isinstance(k, str) and len(k) <= 60 and k.isprintable() else show(k)
+        raise ConfigError(f"unknown key '{section}.{key}'{hint}; known keys: {', '.join(known)}")
     kwargs = {}
     for name, f in known.items():
         if name not in data:
@@ -166,6 +206,7 @@ def section_to_mapping(obj) -> dict[str, Any]:
 
 __all__ = [
     "spec",
+    "show",
     "check_choices",
     "field_value",
     "optional_type",

@@ -15,11 +15,12 @@ import signal
 import sys
 import time
 
-import yaml
-
 from regrasp_common.config import ConfigError
 
 DEFAULT_CONFIG = "config/sim_paper.yaml"
+# Bounds of the durations (issue #28): --duration up to a week, a node's --grace up to 10 min.
+MAX_DURATION_S = 7 * 86400.0
+MAX_GRACE_S = 600.0
 
 
 def add_arguments(parser) -> None:
@@ -93,16 +94,23 @@ def parse_overrides(items: list[str]) -> dict[str, dict]:
         node, dot, name = key.partition(".")
         if not sep or not dot or not node or not name:
             raise ConfigError(f"--param {item!r} must look like NODE.NAME=VALUE")
-        try:
-            out.setdefault(node, {})[name] = yaml.safe_load(value)
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"--param {item!r}: the value is not valid YAML: {exc}") from exc
+        from regrasp_common.config import load_yaml_text
+        from regrasp_common.spec import show
+
+        out.setdefault(node, {})[name] = load_yaml_text(value, f"--param {show(item)}: the value")
     return out
 
 
 def run(args) -> int:
-    if args.duration < 0:
-        raise ConfigError(f"--duration = {args.duration} must be >= 0")
+    if not 0 <= args.duration <= MAX_DURATION_S:
+        raise ConfigError(f"--duration = {args.duration} must be in [0, {MAX_DURATION_S:g}] s")
+    if not 0 < args.grace <= MAX_GRACE_S:
+        raise ConfigError(f"--grace = {args.grace} must be in (0, {MAX_GRACE_S:g}] s")
+    # The config is checked once here, before any node starts (issue #28: with a misspelled key
+    # every node of the multi-process graph started and several refused on their own).
+    from regrasp_common.config import load_config
+
+    load_config(args.config, sections=())
     overrides = parse_overrides(args.param)
     if args.in_process:
         return _run_in_process(args, overrides)

@@ -59,6 +59,8 @@ DEMO_SECTIONS = (
 DEFAULT_RT_PRIORITY = 0
 # Wall-clock limit of a real-time regrasp (it takes about as long as its sim time, a few seconds).
 REAL_TIME_TIMEOUT_S = 60.0
+# The longest --timeout taken (a day; issue #28: durations are bounded).
+MAX_TIMEOUT_S = 86400.0
 
 
 def default_config() -> str:
@@ -166,8 +168,8 @@ def check_inputs(args):
             )
     if args.timeout is None:
         args.timeout = REAL_TIME_TIMEOUT_S if getattr(args, "real_time", False) else 600.0
-    if not (math.isfinite(args.timeout) and args.timeout > 0.0):
-        raise ConfigError(f"--timeout = {args.timeout} must be positive")
+    if not (math.isfinite(args.timeout) and 0.0 < args.timeout <= MAX_TIMEOUT_S):
+        raise ConfigError(f"--timeout = {args.timeout} must be in (0, {MAX_TIMEOUT_S:g}] s")
     if not -20 <= getattr(args, "nice", 0) <= 19:
         raise ConfigError(f"--nice = {args.nice} is not a nice value -20..19")
     prio = getattr(args, "rt_priority", None)

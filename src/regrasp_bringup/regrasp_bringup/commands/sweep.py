@@ -25,6 +25,15 @@ from regrasp_common.config import (
 )
 
 EXIT_OK, EXIT_FAILED = 0, 1
+# Bounds of the campaign's arguments (issue #28: `--n 10**30` was accepted and built its list for
+# minutes). The largest campaign behind the docs has 1000 draws.
+MAX_N = 100_000
+MAX_WORKERS = 64
+MAX_CAMERA_RATE_HZ = 10_000.0
+MAX_LATENCY_S = 1.0
+MAX_TOLERANCE_M = 1.0
+MAX_NOISE_M = 1.0
+MAX_VELOCITY_WINDOW = 1000
 
 
 def add_arguments(parser) -> None:
@@ -133,13 +142,14 @@ def add_arguments(parser) -> None:
     parser.add_argument("--out", required=True, help="output directory")
 
 
-def _positive(name, v, allow_zero=False):
+def _positive(name, v, allow_zero=False, hi=None):
     if v is None:
         return
-    ok = math.isfinite(v) and (v >= 0.0 if allow_zero else v > 0.0)
+    ok = math.isfinite(v) and (v >= 0.0 if allow_zero else v > 0.0) and (hi is None or v <= hi)
     if not ok:
         raise ConfigError(
             f"{name} {v!r}: must be a finite number {'>= 0' if allow_zero else '> 0'}"
+            + (f" and <= {hi:g}" if hi is not None else "")
         )
 
 
@@ -163,22 +173,23 @@ def run(args) -> int:
     from regrasp_bringup.sweep.plots import write_plots
     from regrasp_bringup.sweep.results import one_line, summarize, write_csv, write_summary
     from regrasp_bringup.sweep.workers import CONTROLLERS, SIM_MAX_WORKERS, Job, run_draws
+    from regrasp_common.spec import show
 
-    if args.n < 1:
-        raise ConfigError(f"--n {args.n}: must be >= 1")
-    if args.workers < 1 or (args.plant == "sim" and args.workers > SIM_MAX_WORKERS):
-        raise ConfigError(
-            f"--workers {args.workers}: must be in "
-            f"1..{SIM_MAX_WORKERS if args.plant == 'sim' else 'N'}"
-        )
-    _positive("--noise-y", args.noise_y, allow_zero=True)
-    _positive("--camera-rate", args.camera_rate)
-    _positive("--latency", args.latency, allow_zero=True)
-    _positive("--tolerance", args.tolerance)
+    if not 1 <= args.n <= MAX_N:
+        raise ConfigError(f"--n {show(args.n)}: must be in 1..{MAX_N}")
+    top = SIM_MAX_WORKERS if args.plant == "sim" else MAX_WORKERS
+    if not 1 <= args.workers <= top:
+        raise ConfigError(f"--workers {show(args.workers)}: must be in 1..{top}")
+    _positive("--noise-y", args.noise_y, allow_zero=True, hi=MAX_NOISE_M)
+    _positive("--camera-rate", args.camera_rate, hi=MAX_CAMERA_RATE_HZ)
+    _positive("--latency", args.latency, allow_zero=True, hi=MAX_LATENCY_S)
+    _positive("--tolerance", args.tolerance, hi=MAX_TOLERANCE_M)
     if not 0.0 <= args.min_success <= 1.0:
         raise ConfigError(f"--min-success {args.min_success}: must be a fraction in [0, 1]")
-    if args.velocity_window is not None and args.velocity_window < 1:
-        raise ConfigError(f"--velocity-window {args.velocity_window}: must be >= 1")
+    if args.velocity_window is not None and not 1 <= args.velocity_window <= MAX_VELOCITY_WINDOW:
+        raise ConfigError(
+            f"--velocity-window {show(args.velocity_window)}: must be in 1..{MAX_VELOCITY_WINDOW}"
+        )
     mismatch = parse_mismatch(args.mismatch)
     from regrasp_common.inject import check_for_run, parse_injections
 
