@@ -225,3 +225,65 @@ def test_bringup_command_stops_all_on_sigint(tmp_path):
     assert rc == 0, proc.stderr.read().decode()[-2000:]
     assert gone(pids, timeout=1.0)
     assert LAUNCH_ID_VAR not in os.environ
+
+
+def test_layouts_put_the_loops_nodes_in_one_process_and_the_tracker_in_its_own():
+    from regrasp_bringup.graph import NODE_NAMES
+    from regrasp_bringup.launcher import LOOP_PROCESS, process_groups
+
+    per_node = process_groups("per-node", NODE_NAMES)
+    assert per_node == [(n, [n]) for n in NODE_NAMES]
+    composed = dict(process_groups("composed", NODE_NAMES))
+    assert composed == {
+        LOOP_PROCESS: ["sim", "arm_motion", "gripper_driver", "robot_state", "supervisor"],
+        "tracker": ["tracker"],
+    }
+    # a subset with one loop node is that node alone
+    assert process_groups("composed", ["tracker", "supervisor"]) == [
+        ("tracker", ["tracker"]),
+        ("supervisor", ["supervisor"]),
+    ]
+    from regrasp_common.config import ConfigError
+
+    with pytest.raises(ConfigError, match="--layout = 'star'"):
+        process_groups("star", NODE_NAMES)
+
+
+def test_a_composed_process_gets_each_nodes_parameters_and_remaps():
+    launcher = Launcher(
+        SIM_CONFIG,
+        arm="iiwa",
+        nodes=OURS,
+        overrides={"*": {"loop.control_rate": 250.0}, "arm_motion": {"command_timeout": 0.1}},
+        remaps={"gripper_driver": ["a:=b"]},
+        layout="composed",
+        real_time=True,
+    )
+    cmds = launcher.commands()
+    assert list(cmds) == ["loop"]
+    cmd = cmds["loop"]
+    assert cmd[2:6] == ["regrasp_bringup.cli", "bringup", "--in-process", "--config"]
+    assert cmd[cmd.index("--nodes") + 1 :][:2] == OURS and "--real-time" in cmd
+    assert ["--arm", "iiwa"] == cmd[cmd.index("--arm") : cmd.index("--arm") + 2]
+    assert "*.loop.control_rate=250.0" in cmd and "arm_motion.command_timeout=0.1" in cmd
+    assert "gripper_driver=a:=b" in cmd
+
+
+@pytest.mark.slow
+def test_a_composed_launch_runs_its_nodes_in_one_process(ros_context, tmp_path):
+    launcher = Launcher(
+        SIM_CONFIG, arm="planar3", nodes=OURS, grace=5.0, log_dir=tmp_path, layout="composed"
+    )
+    probe = Node("launch_probe", context=ros_context)
+    try:
+        procs = launcher.start()
+        assert [p.name for p in procs] == ["loop"]
+        assert spin_until(probe, lambda: set(OURS) <= set(probe.get_node_names()), 30.0), (
+            f"nodes not seen: {probe.get_node_names()}"
+        )
+        assert processes_of(launcher.launch_id) == [procs[0].pid]
+    finally:
+        probe.destroy_node()
+        codes = launcher.stop()
+    assert codes == {"loop": 0}, (tmp_path / "loop.log").read_text()[-1500:]
+    assert processes_of(launcher.launch_id) == []

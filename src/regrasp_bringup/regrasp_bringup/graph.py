@@ -120,7 +120,7 @@ def arm_of(config_path: str | Path, arm: str | None) -> str:
 
 # Ground truth is for the observer and the recorder only: in real time 200 Hz of it (a drop, a
 # change of in_jaws, goes out at once), not one message per control period.
-REAL_TIME_GROUND_TRUTH_RATE = 200.0
+REAL_TIME_GROUND_TRUTH_RATE = 100.0
 # The gripper driver's hold stream: in lockstep it must send every period (the simulator waits for
 # it), on the wall clock nothing waits and the jaws keep their last command, so it need only notice
 # the silence; every timer tick costs a wake-up (benchmarks/loop_timing.py prints its CPU).

@@ -1,12 +1,24 @@
-"""Multi-process bringup: one process per node over DDS on this host, as `ros2 launch` would.
+"""Multi-process bringup: the graph's nodes in processes over DDS on this host, as `ros2 launch`
+would; which process each node runs in is the layout (LAYOUTS).
 
     with Launcher("config/sim_paper.yaml", arm="planar3") as launcher:
         launcher.start()
         launcher.wait()          # until Ctrl-C / SIGTERM, or a node exits
 
-Each node runs as `python -m regrasp_bringup.cli run <package> <executable> --ros-args --params-file
-<config> -p use_sim_time:=true -p ...` (the same resolution as `regrasp run`), with the environment
-of regrasp_common.ros_env.child_environment() (DDS on loopback). No orphan is ever left:
+A node alone in its process runs as `python -m regrasp_bringup.cli run <package> <executable>
+--ros-args --params-file <config> -p use_sim_time:=true -p ...` (the same resolution as `regrasp
+run`); several nodes composed in one process run as `python -m regrasp_bringup.cli bringup
+--in-process --nodes ...` (one executor, still separate nodes over topics). Every process gets the
+environment of regrasp_common.ros_env.child_environment() (DDS on loopback).
+
+Layouts:
+- `per-node`: every node in a process of its own.
+- `composed`: the loop's nodes (LOOP_NODES: the simulator or the hardware drivers, the arm
+  controller, the gripper driver, robot_state and the supervisor) share one process and one
+  executor; the tracker has its own (the camera's work must not delay a control period), and so
+  has whoever records (the demo's process). Real time's default: docs/real_time.md says why.
+
+No orphan is ever left:
 - every child is the leader of its own process group (a terminal's Ctrl-C reaches only the launcher,
   which forwards it), and is killed with its group;
 - stop() sends SIGINT to each group (run_node ends the spin between callbacks on it), waits
@@ -33,6 +45,7 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from regrasp_bringup.graph import (
+    ALL_NODES,
     NODE_NAMES,
     arm_of,
     check_config,
@@ -45,6 +58,12 @@ from regrasp_common.node_main import EXECUTOR_VAR, NICE_VAR, RT_PRIORITY_VAR
 from regrasp_common.ros_env import child_environment
 
 LAUNCH_ID_VAR = "REGRASP_LAUNCH_ID"
+LAYOUTS = ("per-node", "composed")
+# The nodes that one control period passes through: composed, they share a process.
+LOOP_NODES = ("sim", "arm_motion", "gripper_driver", "robot_state", "supervisor")
+LOOP_PROCESS = "loop"  # the name of the composed loop's process (and of its log file)
+# Real time's layout (`regrasp demo/bringup --real-time`): docs/real_time.md gives the budget.
+DEFAULT_REAL_TIME_LAYOUT = "composed"
 DEFAULT_GRACE = 5.0  # s between SIGINT and SIGTERM, and again before SIGKILL
 _PR_SET_PDEATHSIG = 1
 
@@ -93,6 +112,54 @@ def node_command(
         cmd += ["-p", f"{key}:={ros_value(value)}"]
     for rule in remaps:
         cmd += ["-r", rule]
+    return cmd
+
+
+def process_groups(layout: str, names: Sequence[str]) -> list[tuple[str, list[str]]]:
+    """[(process name, [node names])] of a layout, in start order (the loop's process where its
+    first node would start)."""
+    from regrasp_common.config import ConfigError
+
+    if layout not in LAYOUTS:
+        raise ConfigError(f"--layout = {layout!r} is not one of {', '.join(LAYOUTS)}")
+    if layout == "per-node":
+        return [(n, [n]) for n in names]
+    loop = [n for n in names if n in LOOP_NODES]
+    groups: list[tuple[str, list[str]]] = []
+    for n in names:
+        if n not in LOOP_NODES:
+            groups.append((n, [n]))
+        elif n == loop[0]:
+            groups.append((LOOP_PROCESS, loop) if len(loop) > 1 else (n, [n]))
+    return groups
+
+
+def group_command(
+    nodes: Sequence[str],
+    config: Path,
+    arm: str,
+    overrides: Mapping[str, Mapping[str, Any]],
+    real_time: bool,
+    executor: str,
+    python: str = sys.executable,
+    namespace: str = "",
+    remaps: Mapping[str, Sequence[str]] | None = None,
+) -> list[str]:
+    """The command of one process holding several nodes in one executor (regrasp bringup
+    --in-process): the same parameters as each would get alone (graph.node_parameters)."""
+    cmd = [python, "-m", "regrasp_bringup.cli", "bringup", "--in-process", "--config", str(config)]
+    cmd += ["--arm", arm, "--executor", executor, "--nodes", *nodes]
+    if namespace:
+        cmd += ["--namespace", namespace]
+    if real_time:
+        cmd.append("--real-time")
+    for key, value in (overrides or {}).get(ALL_NODES, {}).items():
+        cmd += ["-p", f"{ALL_NODES}.{key}={ros_value(value)}"]
+    for node in nodes:
+        for key, value in (overrides or {}).get(node, {}).items():
+            cmd += ["-p", f"{node}.{key}={ros_value(value)}"]
+        for rule in (remaps or {}).get(node, ()):
+            cmd += ["--remap", f"{node}={rule}"]
     return cmd
 
 
@@ -147,18 +214,22 @@ class Launcher:
         remaps: Mapping[str, Sequence[str]] | None = None,
         rt_priority: int = 0,
         nice: int = 0,
+        layout: str = "per-node",
     ):
         """real_time: the nodes on the system clock, the simulator free-running on it
         (graph.real_time_parameters). executor: REGRASP_EXECUTOR of every node (single | events;
         default: events, the cheaper one). remaps: {node: ["from:=to", ...]}. rt_priority:
         nice: the nice value of every node's process (REGRASP_NICE). rt_priority:
-        SCHED_FIFO priority of every node's process (0: none; REGRASP_RT_PRIORITY)."""
+        SCHED_FIFO priority of every node's process (0: none; REGRASP_RT_PRIORITY). layout: which
+        process each node runs in (LAYOUTS)."""
         self.config = check_config(config_path)
         namespace_arguments(namespace)  # a bad namespace is refused before anything starts
         self.namespace = namespace
         self.arm = arm_of(self.config, arm)
         check_overrides(overrides)
         self.names = [spec_of(n).name for n in (nodes if nodes is not None else NODE_NAMES)]
+        self.layout = layout
+        self.groups = process_groups(layout, self.names)
         self.overrides = overrides or {}
         self.grace = float(grace)
         self.log_dir = Path(log_dir) if log_dir else None
@@ -185,17 +256,33 @@ class Launcher:
         atexit.register(self.stop)
 
     def commands(self) -> dict[str, list[str]]:
-        return {
-            n: node_command(
-                n,
-                self.config,
-                node_parameters(n, self.arm, self.overrides, self.real_time),
-                self.python,
-                namespace=self.namespace,
-                remaps=self.remaps.get(n, ()),
-            )
-            for n in self.names
-        }
+        """{process name: argv}: a node alone by `regrasp run`, a group by `bringup
+        --in-process`."""
+        out = {}
+        for process, nodes in self.groups:
+            if len(nodes) == 1:
+                n = nodes[0]
+                out[process] = node_command(
+                    n,
+                    self.config,
+                    node_parameters(n, self.arm, self.overrides, self.real_time),
+                    self.python,
+                    namespace=self.namespace,
+                    remaps=self.remaps.get(n, ()),
+                )
+            else:
+                out[process] = group_command(
+                    nodes,
+                    self.config,
+                    self.arm,
+                    self.overrides,
+                    self.real_time,
+                    self.executor,
+                    self.python,
+                    namespace=self.namespace,
+                    remaps=self.remaps,
+                )
+        return out
 
     def start(self) -> list[NodeProcess]:
         env = child_environment(self.domain_id)

@@ -26,3 +26,32 @@ class Throttle:
             self._last = now
             return True
         return False
+
+
+class Repeats:
+    """Counts an event that can repeat every control period and reports it at most once per
+    `period_s` of the caller's monotonic clock, with how many came since the last report.
+
+        skips = Repeats(1.0)
+        if skips.count(time.monotonic()):
+            log.warning(f"... ({skips.since_report} since the last report)")
+
+    The logger is called only when `count` says so: rclpy's logger looks up its caller before it
+    applies its own throttle (about a millisecond of CPU here), so a throttled log call on a
+    per-period path costs the loop its deadlines (docs/real_time.md)."""
+
+    def __init__(self, period_s: float = 1.0):
+        self._throttle = Throttle(1.0 / period_s)
+        self.total = 0
+        self.since_report = 0
+        self._pending = 0
+
+    def count(self, now: float) -> bool:
+        """Count one event; True when it is time to report (then `since_report` says how many
+        this report covers)."""
+        self.total += 1
+        self._pending += 1
+        if self._throttle.ready(now):
+            self.since_report, self._pending = self._pending, 0
+            return True
+        return False

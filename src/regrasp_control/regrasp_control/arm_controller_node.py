@@ -19,6 +19,7 @@ nullspace_gain, damping.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,6 +35,7 @@ from regrasp_common.node_main import run_node
 from regrasp_common.params import declare_parameters
 from regrasp_common.spec import spec
 from regrasp_common.stamps import now_seconds, stamp_seconds
+from regrasp_common.throttle import Repeats
 from regrasp_control.arm import ArmKinematics, JointLimits, TaskGains, VerticalAccelerationLaw
 from regrasp_control.arm.joint_states import MAX_STEP, JointStateTracker
 from regrasp_description import ARM_JOINTS, ARMS, urdf_path
@@ -89,6 +91,8 @@ class ArmControllerParameters:
 class ArmControllerNode(Node):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
+        self._silence_reports = Repeats(REPORT_PERIOD)
+        self._early_reports = Repeats(REPORT_PERIOD)
         own = declare_parameters(self, ArmControllerParameters)
         self.command_timeout = own.command_timeout
         gains = TaskGains(
@@ -175,21 +179,21 @@ class ArmControllerNode(Node):
             and self._last_cmd_time is not None
             and now_seconds(self) - self._last_cmd_time > self.command_timeout
         ):
-            if not self.law.holding:
+            if not self.law.holding and self._silence_reports.count(time.monotonic()):
                 self.get_logger().warn(
                     f"no accel command for more than {self.command_timeout} "
-                    "s: stopping and holding",
-                    throttle_duration_sec=REPORT_PERIOD,
+                    f"s: stopping and holding ({self._silence_reports.since_report} periods)"
                 )
             self._send(self.law.stop_step(self.joints.q, self.joints.period or 0.0))
 
     # -- accel command -> joint velocities ------------------------------------------------------
     def on_accel(self, msg: AccelStamped) -> None:
         if not self.joints.complete:
-            self.get_logger().warn(
-                "accel command before a complete joint state: ignored",
-                throttle_duration_sec=REPORT_PERIOD,
-            )
+            if self._early_reports.count(time.monotonic()):
+                self.get_logger().warn(
+                    "accel command before a complete joint state: ignored "
+                    f"({self._early_reports.since_report} since the last report)"
+                )
             return
         a = msg.accel.linear.z
         if not math.isfinite(a):

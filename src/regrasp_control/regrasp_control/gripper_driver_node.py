@@ -19,6 +19,7 @@ Parameters (besides use_sim_time): the params file's `jaws` section (lever_arm [
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 from rclpy.node import Node
@@ -32,6 +33,7 @@ from regrasp_common.node_main import run_node
 from regrasp_common.params import declare_key, declare_parameters, declare_section
 from regrasp_common.spec import spec
 from regrasp_common.stamps import now_seconds
+from regrasp_common.throttle import Repeats
 from regrasp_control.gripper import ForceHold, JawDrive, JawTorques
 from regrasp_interfaces.msg import GripperDriverStatus, NormalForceCommand
 
@@ -79,6 +81,7 @@ class GripperDriverParameters:
 class GripperDriverNode(Node):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
+        self._saturation_reports = Repeats(REPORT_PERIOD)
         jaws = declare_section(self, "jaws")  # the same jaws as the simulator's or the servos'
         lever, limit = jaws.lever_arm, jaws.torque_limit
         own = declare_parameters(self, GripperDriverParameters)
@@ -132,11 +135,11 @@ class GripperDriverNode(Node):
         if self._holding:
             self.get_logger().info("commands are back: holding ends")
         self._holding = False
-        if out.saturated:
+        if out.saturated and self._saturation_reports.count(time.monotonic()):
             self.get_logger().warn(
                 f"f_N = {out.commanded_force:.3f} N is beyond the actuators: clamped to "
-                f"{out.applied_force:.3f} N",
-                throttle_duration_sec=REPORT_PERIOD,
+                f"{out.applied_force:.3f} N ({self._saturation_reports.since_report} commands "
+                "since the last report)"
             )
         self._publish(out, commanded=out.commanded_force, holding=False)
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
 from dataclasses import dataclass, replace
 
 from builtin_interfaces.msg import Time as TimeMsg
@@ -39,7 +40,7 @@ from regrasp_common.params import declare_config, declare_parameters
 from regrasp_common.sections.control import expected_object_age
 from regrasp_common.spec import spec
 from regrasp_common.stamps import now_seconds, stamp_seconds, wall_stamp
-from regrasp_common.throttle import Throttle
+from regrasp_common.throttle import Repeats, Throttle
 from regrasp_control.core import (
     PRESETS,
     ControllerParams,
@@ -85,6 +86,12 @@ LATE_SLACK_S = 1e-6
 FUTURE_SLACK_S = 0.01
 # Slack on the camera schedule's oldest object state before a control step counts it as stale (s).
 STALE_SLACK_S = 5e-4
+# Object states kept to pair a gripper state with the newest one not newer than it: the camera and
+# the arm are separate streams, so on a wall clock an image can arrive before the gripper state of
+# an earlier period (a few periods' worth is plenty; older ones are stale anyway).
+OBJECT_HISTORY = 16
+# Repeated per-period events (skipped gripper states) are reported at most this often, counted.
+REPORT_PERIOD_S = 1.0
 ZERO_TIME = TimeMsg()
 
 
@@ -159,7 +166,11 @@ class SupervisorNode(Node):
             self.controller = RegraspController(ControllerParams.from_config(self.cfg), options)
         except ValueError as exc:
             raise ConfigError(str(exc)) from exc
-        self.object_state: ObjectState | None = None
+        self.object_state: ObjectState | None = None  # the newest one
+        self._object_states: deque[ObjectState] = deque(maxlen=OBJECT_HISTORY)
+        self._used_object_stamp = -math.inf  # the object state the last step used
+        self._last_step_stamp = -math.inf  # the gripper state of the last step
+        self.skipped = Repeats(REPORT_PERIOD_S)  # gripper states that were no step
         self.last_driver_t = -math.inf
         self.last_command = None
         self._last_force_stamp = None  # header stamp of the last command's step
@@ -235,12 +246,25 @@ class SupervisorNode(Node):
             self.get_logger().error(f"bad object state: {why}", throttle_duration_sec=1.0)
             if self.controller.active:
                 self.controller.abort(why)
+            # out of order or non-finite: the next step takes it as it is (the state machine
+            # aborts on it), so it replaces the history
+            self._object_states.clear()
         self.object_state = msg
+        self._object_states.append(msg)
+
+    def _object_state_for(self, t: float) -> ObjectState | None:
+        """The newest object state stamped at or before the gripper state's time `t` (the
+        measurement pairs two streams by their stamps); the newest one when every kept one is
+        newer (the step then judges it)."""
+        for o in reversed(self._object_states):
+            if stamp_seconds(o.header.stamp) <= t + LATE_SLACK_S:
+                return o
+        return self.object_state
 
     def _measurement(self, msg: GripperState) -> Measurement:
         t = stamp_seconds(msg.header.stamp)
         age = now_seconds(self) - t
-        o = self.object_state
+        o = self._object_state_for(t)
         if o is None:
             return replace(blind_measurement(t, msg.height, msg.velocity), age=age)
         return Measurement(
@@ -256,15 +280,25 @@ class SupervisorNode(Node):
 
     def on_gripper_state(self, msg: GripperState) -> None:
         m = self._measurement(msg)
-        if m.object_valid and m.object_stamp > m.t + LATE_SLACK_S:
-            # Older than the newest camera image: a late gripper state (the loop is broken, e.g. the
-            # arm controller died with it in flight). Not a step; the watchdog judges the silence.
-            self.get_logger().warn(
-                f"gripper state stamped {m.t:.6f} s is older than the object state "
-                f"({m.object_stamp:.6f} s): skipped",
-                throttle_duration_sec=1.0,
-            )
+        late = m.t < self._last_step_stamp or (
+            m.object_valid
+            and (m.object_stamp > m.t + LATE_SLACK_S or m.object_stamp < self._used_object_stamp)
+        )
+        if late:
+            # Older than every kept camera image, or than the last step: a late gripper state (the
+            # loop is broken, e.g. the arm controller died with it in flight). Not a step; the
+            # watchdog judges the silence. Counted, and reported at most once a second.
+            if self.skipped.count(time.monotonic()):
+                self.get_logger().warn(
+                    f"gripper state stamped {m.t:.6f} s is older than the object state "
+                    f"({m.object_stamp:.6f} s) or the last step: skipped "
+                    f"({self.skipped.since_report} since the last report, "
+                    f"{self.skipped.total} in all)"
+                )
             return
+        self._last_step_stamp = m.t
+        if m.object_valid:
+            self._used_object_stamp = max(self._used_object_stamp, m.object_stamp)
         if not msg.valid:
             m = Measurement(
                 t=m.t,
@@ -307,7 +341,7 @@ class SupervisorNode(Node):
         """A gripper hardware fault (the Dynamixel driver's ERROR: bus silent, CRC, hardware error,
         port gone) aborts a running regrasp into the hold, with the hardware's message as reason."""
         for st in msg.status:
-            if st.name != topics.GRIPPER_HARDWARE_DIAGNOSTIC:
+            if st.name != self.diagnostics.qualified(topics.GRIPPER_HARDWARE_DIAGNOSTIC):
                 continue
             if st.level == DiagnosticStatus.ERROR and self.controller.active:
                 reason = f"gripper hardware fault: {st.message}"
@@ -402,7 +436,7 @@ class SupervisorNode(Node):
         accel.accel.linear.z = float(cmd.accel)
         self.accel_pub.publish(accel)
         force = NormalForceCommand(header=header, normal_force=float(cmd.normal_force))
-        o = self.object_state
+        o = self._object_state_for(m.t) if math.isfinite(m.t) else self.object_state
         if o is not None:  # the latency chain: from the image's exposure and its arrival
             force.exposure = o.header.stamp
             force.image_received = o.received
@@ -446,6 +480,7 @@ class SupervisorNode(Node):
             "goal_active": self.goal_handle is not None,
             "y_goal_m": float(c.y_goal),
             "reason": cmd.reason if cmd is not None else "",
+            "skipped_gripper_states": self.skipped.total,
         }
         if c.phase == Phase.ABORT:
             return Status(ERROR, f"aborted, holding: {values['reason']}", values)

@@ -121,6 +121,7 @@ class SimNode(Node):
         rate = self.sim.ground_truth_rate  # periods per ground truth message (0 Hz: every one)
         self._truth_every = max(1, round(1.0 / (rate * self.sim.control_period))) if rate else 1
         self._pending_images: deque = deque()
+        self._camera_info: CameraInfo | None = None
         # Lockstep on the tracker: the newest frame sent (ns) until its object state is in, and
         # the period's joint states held back meanwhile.
         self._awaiting: int | None = None
@@ -395,9 +396,17 @@ class SimNode(Node):
         return msg
 
     def camera_info(self, stamp: Time) -> CameraInfo:
+        """The camera's intrinsics with this stamp: built once (a CameraInfo's constructor
+        checks every field, several times a publish's cost), restamped per frame."""
+        info = self._camera_info
+        if info is None:
+            info = self._camera_info = self._make_camera_info()
+        info.header.stamp = stamp
+        return info
+
+    def _make_camera_info(self) -> CameraInfo:
         cam = self.scene.cam
         info = CameraInfo()
-        info.header.stamp = stamp
         info.header.frame_id = CAMERA_FRAME
         info.width, info.height = cam.width, cam.height
         info.distortion_model = "plumb_bob"

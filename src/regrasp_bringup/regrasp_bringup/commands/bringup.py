@@ -4,6 +4,7 @@
     regrasp bringup --config config/sim_paper.yaml --in-process --executor events
     regrasp bringup --nodes arm_motion gripper_driver -p arm_motion.command_timeout=0.1
     regrasp bringup --real-time                                    # free-running on the wall clock
+    regrasp bringup --real-time --layout per-node --control-rate 125
 
 Runs until Ctrl-C (or SIGTERM, or --duration seconds), then stops every node; in the multi-process
 mode a node that exits stops the others too, and the exit status is 1 if any node failed.
@@ -11,6 +12,7 @@ mode a node that exits stops the others too, and the exit status is 1 if any nod
 
 from __future__ import annotations
 
+import argparse
 import signal
 import sys
 import time
@@ -25,6 +27,8 @@ MAX_GRACE_S = 600.0
 
 def add_arguments(parser) -> None:
     from regrasp_bringup.graph import EXECUTORS, NODE_NAMES
+    from regrasp_bringup.launcher import LAYOUTS
+    from regrasp_bringup.rates import REAL_TIME_CONTROL_RATE_HZ
 
     parser.add_argument(
         "--config",
@@ -37,6 +41,22 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "--in-process", action="store_true", help="all nodes in this process, one executor"
     )
+    parser.add_argument(
+        "--layout",
+        choices=LAYOUTS,
+        default=None,
+        help="which process each node runs in: per-node, or composed (the loop's nodes in one "
+        "process, the tracker in its own); default: composed in real time, per-node otherwise",
+    )
+    parser.add_argument(
+        "--control-rate",
+        type=float,
+        default=None,
+        metavar="HZ",
+        help=f"the control loop's rate (default: {REAL_TIME_CONTROL_RATE_HZ:g} Hz in real time, "
+        "the config's loop.control_rate otherwise); at least the camera's rate",
+    )
+    parser.add_argument("--remap", action="append", default=[], help=argparse.SUPPRESS)
     parser.add_argument(
         "--executor",
         choices=EXECUTORS,
@@ -111,11 +131,23 @@ def run(args) -> int:
     from regrasp_common.config import load_config
 
     load_config(args.config, sections=())
+    from regrasp_bringup.rates import add_rate_overrides, run_rate
+
     overrides = parse_overrides(args.param)
+    if args.in_process and args.layout is not None:
+        raise ConfigError("--in-process and --layout exclude each other")
+    # a rate set on every node (-p '*.loop.control_rate=...', as a launcher's composed process
+    # gets it) counts as asked for
+    asked = args.control_rate
+    if asked is None:
+        asked = overrides.get("*", {}).get("loop.control_rate")
+    rate = run_rate(args.config, asked, args.real_time)
+    add_rate_overrides(overrides, rate)
     if args.in_process:
         return _run_in_process(args, overrides)
     from regrasp_bringup.launcher import Launcher
 
+    layout = args.layout or default_layout(args.real_time)
     launcher = Launcher(
         args.config,
         arm=args.arm,
@@ -128,6 +160,7 @@ def run(args) -> int:
         executor=args.executor,
         rt_priority=args.rt_priority,
         nice=args.nice,
+        layout=layout,
     )
     launcher.start()
     print(
@@ -144,9 +177,39 @@ def run(args) -> int:
     return 0
 
 
+def default_layout(real_time: bool) -> str:
+    """Composed in real time (the measured budget: docs/real_time.md), per-node otherwise."""
+    from regrasp_bringup.launcher import DEFAULT_REAL_TIME_LAYOUT
+
+    return DEFAULT_REAL_TIME_LAYOUT if real_time else "per-node"
+
+
+def parse_remaps(items: list[str]) -> dict[str, list[str]]:
+    """--remap NODE=FROM:=TO (the launcher's, for a node of a composed process)."""
+    out: dict[str, list[str]] = {}
+    for item in items:
+        node, sep, rule = item.partition("=")
+        if not sep or ":=" not in rule:
+            raise ConfigError(f"--remap {item!r} must look like NODE=FROM:=TO")
+        out.setdefault(node, []).append(rule)
+    return out
+
+
 def _run_in_process(args, overrides) -> int:
     from regrasp_bringup.graph import build_graph
+    from regrasp_common.node_main import (
+        nice_from_env,
+        rt_priority_from_env,
+        set_nice,
+        set_rt_priority,
+    )
 
+    # as run_node: a launcher's composed process gets its priority through the environment
+    why = set_nice(args.nice or nice_from_env()) or set_rt_priority(
+        args.rt_priority or rt_priority_from_env()
+    )
+    if why:
+        print(f"regrasp bringup: warning: {why}", file=sys.stderr)
     graph = build_graph(
         args.config,
         arm=args.arm,
@@ -155,6 +218,7 @@ def _run_in_process(args, overrides) -> int:
         nodes=args.nodes,
         namespace=args.namespace,
         real_time=args.real_time,
+        remaps=parse_remaps(args.remap),
     )
     stop = {"signal": None}
 

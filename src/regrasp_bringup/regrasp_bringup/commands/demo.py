@@ -27,7 +27,9 @@ import sys
 import tempfile
 from pathlib import Path
 
+from regrasp_bringup.launcher import DEFAULT_REAL_TIME_LAYOUT, LAYOUTS
 from regrasp_bringup.outdir import OUTPUT_MARKER, check_out_dir, prepare_out_dir  # noqa: F401
+from regrasp_bringup.rates import REAL_TIME_CONTROL_RATE_HZ, add_rate_overrides, run_rate
 from regrasp_common.config import ConfigError, load_config, with_overrides
 from regrasp_common.inject import KINDS, check_for_run, parse_injections
 from regrasp_common.node_main import set_nice, set_rt_priority
@@ -109,7 +111,23 @@ def add_arguments(p) -> None:
     p.add_argument(
         "--real-time",
         action="store_true",
-        help="simulator free-running at real-time factor 1 on the wall clock, one process per node",
+        help="simulator free-running at real-time factor 1 on the wall clock, the nodes in "
+        "processes of their own (--layout)",
+    )
+    p.add_argument(
+        "--layout",
+        choices=LAYOUTS,
+        default=None,
+        help="with --real-time: which process each node runs in: composed (the default: the "
+        "loop's nodes in one process, the tracker in its own) or per-node",
+    )
+    p.add_argument(
+        "--control-rate",
+        type=float,
+        default=None,
+        metavar="HZ",
+        help=f"the control loop's rate (default: {REAL_TIME_CONTROL_RATE_HZ:g} Hz in real time, "
+        "the config's loop.control_rate in lockstep); at least the camera's rate",
     )
     p.add_argument(
         "--nice",
@@ -151,7 +169,15 @@ def check_inputs(args):
     with_overrides(cfg, {"sim.seed": args.seed})
     injection = parse_injections(args.inject)
     check_for_run(injection, hardware_gripper=args.hardware_gripper)
-    if getattr(args, "real_time", False) and injection.kills:
+    real_time = getattr(args, "real_time", False)
+    if getattr(args, "layout", None) is not None and not real_time:
+        raise ConfigError(
+            f"--layout {args.layout} needs --real-time (lockstep runs in this process)"
+        )
+    args.rate = run_rate(config, getattr(args, "control_rate", None), real_time)
+    if args.rate is not None:
+        cfg = with_overrides(cfg, {"loop.control_rate": args.rate})
+    if real_time and injection.kills:
         # the kills act on nodes of this process; in real time every node has its own
         raise ConfigError(
             f"--inject {', '.join(injection.specs)}: kill= is not supported with --real-time "
@@ -219,8 +245,10 @@ def _start_nodes(
     prio: int = 0,
     namespace: str = "",
     nice: int = 0,
+    layout: str = "composed",
 ):
-    """Real time: every node of the graph in its own process, on the system clock."""
+    """Real time: the graph's nodes in processes of their own (the layout), on the system
+    clock."""
     from regrasp_bringup.launcher import Launcher
 
     remaps = {}
@@ -239,6 +267,7 @@ def _start_nodes(
         log_dir=out / "logs",
         rt_priority=prio,
         nice=nice,
+        layout=layout,
     )
     launcher.start()
     return launcher
@@ -277,6 +306,7 @@ def run(args) -> int:
     from regrasp_bringup.session import RECORDED_LOOP_TOPICS, RegraspSession
 
     overrides = {"sim": {"sim.seed": int(args.seed), **args.injection.sim_parameters()}}
+    add_rate_overrides(overrides, args.rate)
     if args.controller:
         overrides["supervisor"] = {"controller_variant": args.controller}
     if args.fast:
@@ -304,6 +334,7 @@ def run(args) -> int:
             prio,
             args.namespace,
             args.nice,
+            args.layout or DEFAULT_REAL_TIME_LAYOUT,
         )
         # the recorder must keep up (below the nodes under SCHED_FIFO)
         why = set_nice(args.nice) or set_rt_priority(max(prio - 1, 0))
@@ -362,6 +393,8 @@ def run(args) -> int:
             "namespace": args.namespace,
             "real_time": real_time,
             "executor": executor,
+            "layout": (args.layout or DEFAULT_REAL_TIME_LAYOUT) if real_time else "in-process",
+            "control_rate_hz": cfg.loop.control_rate,
             "rt_priority": prio,
             "nice": getattr(args, "nice", 0),
             "y0": y0,
