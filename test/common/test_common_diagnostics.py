@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import socket
+
 import pytest
 
 from regrasp_common import diagnostics as d
@@ -31,6 +33,19 @@ def test_status_levels_and_values():
     assert d.value_text(0.123456789) == "0.123457" and d.value_text(True) == "true"
 
 
+def test_status_names_are_qualified_by_the_namespace():
+    assert d.namespace_prefix("/") == "" and d.namespace_prefix("") == ""
+    assert d.namespace_prefix("/robot1") == "robot1/"
+    assert d.namespace_prefix("/a/b") == "a/b/"
+
+
+def test_the_topic_is_absolute():
+    from regrasp_common import topics
+
+    assert topics.DIAGNOSTICS == "/diagnostics"
+    assert topics.resolve(topics.DIAGNOSTICS, "/robot1") == "/diagnostics"
+
+
 @pytest.mark.ros
 def test_node_diagnostics_publish_every_task_and_survive_a_broken_one(ros_context):
     from diagnostic_msgs.msg import DiagnosticArray
@@ -40,7 +55,8 @@ def test_node_diagnostics_publish_every_task_and_survive_a_broken_one(ros_contex
     node = Node("diag_test", context=ros_context, namespace="robot1")
     probe = Node("diag_probe", context=ros_context)
     got = []
-    probe.create_subscription(DiagnosticArray, "/robot1/diagnostics", got.append, 10)
+    # absolute under a namespace, where a standard aggregator reads it
+    probe.create_subscription(DiagnosticArray, "/diagnostics", got.append, 10)
     diag = d.NodeDiagnostics(node, period_s=0.05)
     diag.add("fine", lambda: d.Status(d.OK, "ok", {"x": 1.5}))
     diag.add("broken", lambda: 1 / 0)
@@ -52,10 +68,12 @@ def test_node_diagnostics_publish_every_task_and_survive_a_broken_one(ros_contex
             ex.spin_once(timeout_sec=0.01)
             if got:
                 break
-        assert got, "no diagnostics on /robot1/diagnostics"
+        assert got, "no diagnostics on /diagnostics"
         fine, broken = got[0].status
-        assert fine.name == "diag_test: fine" and fine.level == bytes([d.OK])
-        assert fine.hardware_id == "/robot1/diag_test"
+        # the name carries the namespace; the device of a software node is its computer
+        assert fine.name == "robot1/diag_test: fine" and fine.level == bytes([d.OK])
+        assert fine.hardware_id == socket.gethostname()
+        assert diag.qualified("regrasp_hardware: x") == "robot1/regrasp_hardware: x"
         assert [(kv.key, kv.value) for kv in fine.values] == [("x", "1.5")]
         assert broken.level == bytes([d.ERROR]) and "ZeroDivisionError" in broken.message
     finally:

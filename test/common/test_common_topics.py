@@ -1,4 +1,5 @@
-"""Topic names are relative so that a namespace moves the whole graph; /clock stays absolute."""
+"""Topic names are relative so that a namespace moves the whole graph; /clock and /diagnostics
+stay absolute."""
 
 from __future__ import annotations
 
@@ -10,13 +11,16 @@ from regrasp_common import topics
 
 CONFIG_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config")
 
+ABSOLUTE = {"CLOCK": "/clock", "DIAGNOSTICS": "/diagnostics"}
 NAMES = {
-    k: v for k, v in vars(topics).items() if k.isupper() and isinstance(v, str) and k != "CLOCK"
+    k: v
+    for k, v in vars(topics).items()
+    if k.isupper() and isinstance(v, str) and k not in ABSOLUTE
 }
 
 
-def test_every_name_but_clock_is_relative():
-    assert topics.CLOCK == "/clock"
+def test_every_name_but_clock_and_diagnostics_is_relative():
+    assert {k: getattr(topics, k) for k in ABSOLUTE} == ABSOLUTE
     assert NAMES and all(not v.startswith("/") for v in NAMES.values()), NAMES
 
 
@@ -40,6 +44,7 @@ def test_the_namespace_of_a_recorded_graph_is_found_from_its_names():
     assert topics.find_namespace(["/clock", "/robot1/regrasp/status", "/robot1/tf"]) == "/robot1"
     assert topics.find_namespace(["/clock", "/regrasp/status"]) == ""
     assert topics.find_namespace(["/clock"]) == ""
+    assert topics.find_namespace(["/diagnostics", "/robot1/regrasp/status"]) == "/robot1"
 
 
 @pytest.mark.ros
@@ -60,7 +65,9 @@ def test_a_graph_in_a_namespace_puts_its_topics_under_it():
             for name, _ in node.get_publisher_names_and_types_by_node(node.get_name(), "/robot1")
         }
         assert "/robot1/regrasp/status" in own and "/robot1/gripper_controller/commands" in own
-        assert all(n.startswith("/robot1/") or n in ("/rosout", "/parameter_events") for n in own)
+        absolute = ("/rosout", "/parameter_events", topics.DIAGNOSTICS)
+        assert all(n.startswith("/robot1/") or n in absolute for n in own), own
+        assert topics.DIAGNOSTICS in own
     finally:
         graph.shutdown()
 

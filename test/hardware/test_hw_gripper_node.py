@@ -108,6 +108,8 @@ def test_a_servo_fault_is_reported_and_reset_brings_it_back(rig):
         ex, lambda: got["diag"] and got["diag"][-1].status[0].level == DiagnosticStatus.ERROR
     )
     st = got["diag"][-1].status[0]
+    assert st.name == topics.GRIPPER_HARDWARE_DIAGNOSTIC
+    assert st.hardware_id == f"{emu.port} (Dynamixel ids 1,2)"  # the device: port and servos
     assert "overheating" in st.message and "servo 1" in st.message
     assert dict((kv.key, kv.value) for kv in st.values)["servo_1_hardware_error"] == "0x04"
     assert "grip kept" in st.message

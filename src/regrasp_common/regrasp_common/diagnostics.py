@@ -1,4 +1,4 @@
-"""Diagnostics of every node: diagnostic_msgs/DiagnosticArray on `diagnostics`, once a second.
+"""Diagnostics of every node: diagnostic_msgs/DiagnosticArray on `/diagnostics`, once a second.
 
 One helper for all nodes (instead of a copy per node), thin over rclpy:
 
@@ -8,8 +8,11 @@ One helper for all nodes (instead of a copy per node), thin over rclpy:
     self.diagnostics.publish()                        # at once, e.g. on a change of state
 
 Each task is a function returning a `Status` (level, message, key/value pairs), named in the array
-as "<node name>: <task>" with the node's fully qualified name as hardware_id unless one is given
-(the convention of diagnostic_updater, which has no PyPI wheel). The period runs on the steady
+as "<node name>: <task>" (the convention of diagnostic_updater, which has no PyPI wheel). The topic
+is absolute, as diagnostic_updater's is, so that one aggregator reads every robot of the host; in
+a namespace the names carry it ("robot1/supervisor: loop": `qualified`). hardware_id names the
+device: a hardware node gives its own (the servos' port and ids, the camera), the others report
+the computer they run on (its host name). The period runs on the steady
 clock: a node's health is reported in wall time, also while the simulation's clock stands still. A
 task that raises is reported as ERROR with the exception, never taken down with the node.
 
@@ -18,6 +21,7 @@ task that raises is reported as ERROR with the exception, never taken down with 
 
 from __future__ import annotations
 
+import socket
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -53,6 +57,18 @@ def value_text(v: object) -> str:
     return str(v)
 
 
+def namespace_prefix(namespace: str) -> str:
+    """'/robot1' -> 'robot1/', '/' or '' -> '': what a status name is prefixed with."""
+    ns = namespace.strip("/")
+    return f"{ns}/" if ns else ""
+
+
+def qualified(node, name: str) -> str:
+    """A status name as a node in its namespace publishes it (and a node of the same namespace
+    looks for it): "robot1/<name>" under /robot1, `name` without a namespace."""
+    return namespace_prefix(node.get_namespace()) + name
+
+
 class NodeDiagnostics:
     """The node's diagnostics tasks, published together every `period_s` (steady clock)."""
 
@@ -70,6 +86,10 @@ class NodeDiagnostics:
         )
         self.published = 0
 
+    def qualified(self, name: str) -> str:
+        """`name` as this node's namespace qualifies it (module function `qualified`)."""
+        return qualified(self.node, name)
+
     def add(self, task: str, fn: Callable[[], Status], name: str | None = None) -> None:
         """A task reported as "<node>: <task>", or as `name` where others look for a fixed one."""
         self._tasks.append((name, task, fn))
@@ -79,7 +99,7 @@ class NodeDiagnostics:
 
         out = []
         name = self.node.get_name()
-        hw = self.hardware_id or self.node.get_fully_qualified_name()
+        hw = self.hardware_id or socket.gethostname()
         for fixed, task, fn in self._tasks:
             try:
                 st = fn()
@@ -88,7 +108,7 @@ class NodeDiagnostics:
             out.append(
                 DiagnosticStatus(
                     level=bytes([st.level]),
-                    name=fixed or f"{name}: {task}",
+                    name=qualified(self.node, fixed or f"{name}: {task}"),
                     message=st.message,
                     hardware_id=hw,
                     values=[

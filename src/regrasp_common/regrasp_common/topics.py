@@ -1,8 +1,9 @@
 """Topic, service and action names of the graph (see docs/architecture.md).
 
 All names are relative, so a namespace (`--ros-args -r __ns:=/robot1`, `regrasp demo --namespace
-robot1`) puts the whole graph under it; only /clock stays absolute, as every ROS tool expects it
-there. Bags and reports hold resolved names: `resolve(name, namespace)`.
+robot1`) puts the whole graph under it; only /clock and /diagnostics stay absolute, where every ROS
+tool (and a standard diagnostic_aggregator) expects them. Bags and reports hold resolved names:
+`resolve(name, namespace)`.
 """
 
 from __future__ import annotations
@@ -27,9 +28,12 @@ SUPERVISOR_STATUS = "regrasp/status"
 TRACKER_DEBUG_IMAGE = "regrasp/tracker/debug_image"
 REGRASP_ACTION = "regrasp/regrasp"
 
-DIAGNOSTICS = "diagnostics"
-# The DiagnosticStatus name of the gripper hardware driver (regrasp_hardware's Dynamixel node): at
-# level ERROR the supervisor aborts a running regrasp into the hold with its message as the reason.
+# Absolute, as diagnostic_updater publishes it: one topic for every robot on the host; the status
+# names carry the namespace instead (regrasp_common.diagnostics.qualified).
+DIAGNOSTICS = "/diagnostics"
+# The DiagnosticStatus name of the gripper hardware driver (regrasp_hardware's Dynamixel node),
+# qualified by its namespace: at level ERROR the supervisor of the same namespace aborts a running
+# regrasp into the hold with its message as the reason.
 GRIPPER_HARDWARE_DIAGNOSTIC = "regrasp_hardware: dynamixel gripper"
 ROBOT_DESCRIPTION = "robot_description"
 TF = "tf"

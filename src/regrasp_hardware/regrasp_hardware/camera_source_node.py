@@ -70,7 +70,11 @@ class CameraSourceNode(Node):
         self.published = 0
         self._published_at_report = 0
         self.timer = self.create_timer(1.0 / hw.camera_fps, self.on_timer)
-        self.diagnostics = NodeDiagnostics(self, hardware_id=str(hw.camera_source))
+        # the device: a V4L2 index is /dev/video<index> (OpenCV's V4L2 backend), else the path
+        src = str(hw.camera_source)
+        self.diagnostics = NodeDiagnostics(
+            self, hardware_id=f"/dev/video{src}" if src.isdigit() else src
+        )
         self.diagnostics.add("camera", self.status)
         if self.source.resized:
             self.get_logger().warn(

@@ -71,7 +71,10 @@ class DynamixelGripperNode(Node):
         self._last_cycle = 0.0
         self._last_state = self.core.state
         self.joint_pub = self.create_publisher(JointState, self.hw.joint_states_topic, CONTROL)
-        self.diagnostics = NodeDiagnostics(self, hardware_id=self.hw.gripper_port)
+        ids = ",".join(str(i) for i in self.hw.gripper_ids)
+        self.diagnostics = NodeDiagnostics(
+            self, hardware_id=f"{self.hw.gripper_port} (Dynamixel ids {ids})"
+        )
         self.diagnostics.add("servos", self.status, name=topics.GRIPPER_HARDWARE_DIAGNOSTIC)
         self.create_subscription(
             Float64MultiArray, topics.GRIPPER_COMMANDS, self._on_command, CONTROL
