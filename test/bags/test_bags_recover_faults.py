@@ -142,7 +142,11 @@ def test_a_damaged_bag_recovers_up_to_the_damage_and_says_where(tmp_path, storag
     ys = _ys(r.bag)
     assert r.stop.damage, f"the damage was not reported: {r.stop}"
     assert 0 < len(ys) < 400
-    assert ys == [float(i) for i in range(len(ys))]  # everything before the damage, in order
+    # everything before the damage, in order; past it (MCAP) the whole chunks that follow it
+    before = next((i for i, y in enumerate(ys) if y != float(i)), len(ys))
+    assert before > 0 and all(b > a for a, b in zip(ys, ys[1:], strict=False))
+    if storage == "sqlite3":
+        assert before == len(ys)
     # The command says it too.
     code = cli(["bag-info", str(bag), "--recover", "--out", str(tmp_path / "fixed2")])
     out = capsys.readouterr().out

@@ -56,9 +56,11 @@ def write_run_bag(
     storage: str = "mcap",
     abort_reason: str | None = None,
     images: tuple[tuple[int, int], ...] = (),
+    flush_every: int = 0,
 ) -> dict:
     """The run's bag; `images`: camera frames (rgb8) of these (width, height) sizes in turn, one
-    every 10 control periods (a demo's bag has a frame strip drawn from them)."""
+    every 10 control periods (a demo's bag has a frame strip drawn from them). flush_every: a chunk
+    closed every so many messages, as the recorder's flushes do (0: rosbags' own chunking)."""
     ts = regrasp_typestore()
     T = ts.types
     Time, Header = T["builtin_interfaces/msg/Time"], T["std_msgs/msg/Header"]
@@ -93,8 +95,13 @@ def write_run_bag(
         for t_, ty in names.items():
             w.add_topic(t_, ty)
 
+        written = [0]
+
         def put(topic, t, msg):
             w.write(topic, int(round((T0 + t) * 1e9)), ts.serialize_cdr(msg, msg.__msgtype__))
+            written[0] += 1
+            if flush_every and written[0] % flush_every == 0:
+                w.flush()
 
         n = int(round(PHASES[-1][3] / DT))
         for k in range(n):

@@ -11,7 +11,7 @@ The result is a new, complete bag; the original is left untouched.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
@@ -43,23 +43,101 @@ class Stop:
 
     where: str = "the end of the file"
     damage: str = ""
+    # past the damage: (byte offset, messages) of each whole chunk found further on
+    resumed: list = field(default_factory=list)
+    # messages left out: they do not deserialize (damaged inside a chunk that has no CRC) or
+    # their type has no readable definition
+    skipped: int = 0
 
     def __str__(self) -> str:
-        return (
-            f"read to {self.where}"
-            if not self.damage
-            else f"stopped at {self.where}: {self.damage}"
-        )
+        if not self.damage:
+            return f"read to {self.where}"
+        text = f"stopped at {self.where}: {self.damage}"
+        if self.resumed:
+            n = sum(k for _, k in self.resumed)
+            text += (
+                f"; read on past it from byte {self.resumed[0][0]}: {n} more messages in "
+                f"{len(self.resumed)} whole chunks"
+            )
+        else:
+            text += "; nothing whole after it"
+        if self.skipped:
+            text += f"; {self.skipped} damaged or untyped messages left out"
+        return text
+
+
+# A chunk found by the scan past a damage must be at least this long (its fixed fields).
+_CHUNK_MIN = 8 + 8 + 8 + 4 + 4 + 8
+_COMPRESSIONS = ("", "lz4", "zstd")
+
+
+def _chunk_at(buf, pos: int, size: int, channels: dict):
+    """The records of a whole chunk that starts at `pos` (its opcode byte), or None: the scan past
+    a damage takes only a chunk whose fields all agree (length within the file, a known
+    compression, the uncompressed size, every inner record read to its end, messages on known
+    channels), so random bytes are not taken for one."""
+    import io
+
+    from mcap.data_stream import ReadDataStream
+    from mcap.records import Channel, Chunk, Message
+    from mcap.stream_reader import breakup_chunk
+
+    if pos + 9 > size:
+        return None
+    length = int.from_bytes(buf[pos + 1 : pos + 9], "little")
+    if length < _CHUNK_MIN or pos + 9 + length > size:
+        return None
+    try:
+        chunk = Chunk.read(ReadDataStream(io.BytesIO(buf[pos + 9 : pos + 9 + length])))
+        if chunk.compression not in _COMPRESSIONS:
+            return None
+        if chunk.compression == "" and chunk.uncompressed_size != len(chunk.data):
+            return None
+        if 8 + 8 + 8 + 4 + 4 + len(chunk.compression) + 8 + len(chunk.data) != length:
+            return None
+        inner = breakup_chunk(chunk, validate_crc=True)
+    except Exception:
+        return None
+    if not inner:
+        return None
+    known = set(channels) | {r.id for r in inner if isinstance(r, Channel)}
+    msgs = [r for r in inner if isinstance(r, Message)]
+    if msgs and not any(r.channel_id in known for r in msgs):
+        return None
+    return pos + 9 + length, inner
 
 
 def _mcap_records(path: Path, stop: Stop):
-    """(topic, type, definition, timestamp_ns, data) of every complete message in an MCAP file, up
-    to the first incomplete or damaged record or chunk (`stop` says where and why)."""
+    """(topic, type, definition, timestamp_ns, data) of every complete message in an MCAP file:
+    read record by record up to the first incomplete or damaged record or chunk (`stop` says where
+    and why), then past a damage the file is scanned for the next whole chunk, and read on from
+    each one found (`stop.resumed` says where and how many messages came back)."""
+    import mmap
+
     from mcap.records import Channel, Chunk, Message, Schema
     from mcap.stream_reader import StreamReader, breakup_chunk
 
     schemas, channels = {}, {}
     size = path.stat().st_size
+
+    def messages(inner):
+        for r in inner:
+            if isinstance(r, Schema):
+                schemas[r.id] = r
+            elif isinstance(r, Channel):
+                channels[r.id] = r
+            elif isinstance(r, Message) and r.channel_id in channels:
+                ch = channels[r.channel_id]
+                sc = schemas.get(ch.schema_id)
+                yield (
+                    ch.topic,
+                    sc.name if sc else "",
+                    sc.data.decode("utf-8", "replace") if sc else "",
+                    r.log_time,
+                    r.data,
+                )
+
+    damaged_at = None
     with open(path, "rb") as f:
         it = StreamReader(f, emit_chunks=True, record_size_limit=size).records
         while True:
@@ -77,22 +155,30 @@ def _mcap_records(path: Path, stop: Stop):
                     if f.tell() >= size
                     else f"a damaged record or chunk ({detail(exc)})"
                 )
-                return
-            for r in inner:
-                if isinstance(r, Schema):
-                    schemas[r.id] = r
-                elif isinstance(r, Channel):
-                    channels[r.id] = r
-                elif isinstance(r, Message) and r.channel_id in channels:
-                    ch = channels[r.channel_id]
-                    sc = schemas.get(ch.schema_id)
-                    yield (
-                        ch.topic,
-                        sc.name if sc else "",
-                        sc.data.decode() if sc else "",
-                        r.log_time,
-                        r.data,
-                    )
+                damaged_at = at
+                break
+            yield from messages(inner)
+        if damaged_at is None or size == 0:
+            return
+        # Past the damage: every whole chunk further on (a chunk's own fields must agree).
+        with mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as buf:
+            pos = damaged_at + 1
+            while True:
+                pos = buf.find(b"\x06", pos)
+                if pos < 0:
+                    return
+                found = _chunk_at(buf, pos, size, channels)
+                if found is None:
+                    pos += 1
+                    continue
+                end, inner = found
+                n = 0
+                for m in messages(inner):
+                    n += 1
+                    yield m
+                if n:
+                    stop.resumed.append((pos, n))
+                pos = end
 
 
 # Ids probed past the last row found before a damaged sqlite3 table counts as read to its end.
@@ -171,8 +257,8 @@ def _needs_recovery(src: Path) -> bool:
 
     try:
         with open_bag(src) as b:
-            for _ in b.messages():
-                pass
+            for m in b.messages():
+                b.deserialize(m)
     except BagError:
         return True
     storage_file = _storage_file(src)
@@ -229,17 +315,33 @@ def recover(src: str | Path, dst: str | Path | None = None) -> Recovery:
     store = get_typestore(Stores.ROS2_JAZZY)
     store.register({k: v for k, v in known.fielddefs.items()})
     writer = None
+    untyped: set[str] = set()
     try:
         for topic, msgtype, definition, ts, data in records:
+            if topic in untyped:
+                stop.skipped += 1
+                continue
+            if msgtype not in store.fielddefs:
+                try:
+                    if not definition:
+                        raise ValueError("no definition")
+                    store.register(get_types_from_msg(definition, msgtype))
+                except Exception:  # a type nobody can read: its topic is left out, and said
+                    untyped.add(topic)
+                    stop.skipped += 1
+                    continue
+            try:  # a message the damage reached inside a chunk without a CRC: left out
+                store.deserialize_cdr(data, msgtype)
+            except Exception:
+                stop.skipped += 1
+                continue
             if writer is None:
                 prepare_out_dir(dst, "bag-info --recover", "--out", create=False)
                 writer = BagWriter(dst, storage, store)
                 mark_out_dir(dst, "bag-info --recover")
             if not writer.has_topic(topic):
-                if msgtype not in store.fielddefs and definition:
-                    store.register(get_types_from_msg(definition, msgtype))
                 writer.add_topic(topic, msgtype)
-            writer.write(topic, ts, data)
+            writer.write(topic, max(int(ts), 0), data)
     except ConfigError:
         raise
     except Exception as exc:  # never a traceback: the damage is named, what was written is kept
