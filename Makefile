@@ -108,7 +108,7 @@ test-py312-run:
 	$(VENV312)/bin/python -m pip install -q --disable-pip-version-check -r $(BUILD)/requirements-py312.txt
 	@touch $(VENV312)/.stamp-python $(VENV312)/.stamp-deps
 	$(MAKE) --no-print-directory VENV=$(VENV312) BUILD=$(BUILD)/py312 PYTHON=$(PYTHON312) $(VENV312)/.stamp-interfaces
-	$(VENV312)/bin/python -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation --ignore-requires-python -e .
+	$(VENV312)/bin/python -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation -e .
 	$(VENV312)/bin/python -m pytest -m "not sim and not slow and not open_issue" $(XDIST) $(PYTEST_ARGS)
 
 # Everything but the slow end-to-end runs.

@@ -122,3 +122,27 @@ def test_every_folder_of_python_modules_is_a_regular_package(package):
         if not (d / "__init__.py").is_file()
     )
     assert not missing, f"no __init__.py in {sorted(set(missing))}"
+
+
+def test_packaging_takes_apt_jazzys_python_and_the_simulator_is_an_extra_there():
+    """Python 3.12 (Ubuntu 24.04's, apt Jazzy's) is allowed; pybullet, which has no 3.12 wheel,
+    is a plain dependency on 3.11 only and the extra `sim` everywhere."""
+    import tomllib
+
+    from packaging.requirements import Requirement
+    from packaging.specifiers import SpecifierSet
+
+    project = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]
+    allowed = SpecifierSet(project["requires-python"])
+    assert "3.11" in allowed and "3.12" in allowed, project["requires-python"]
+    deps = [Requirement(d) for d in project["dependencies"]]
+
+    def required_on(version: str) -> set[str]:
+        env = {"python_version": version, "python_full_version": version + ".0"}
+        return {d.name for d in deps if d.marker is None or d.marker.evaluate(env)}
+
+    assert "pybullet" in required_on("3.11")
+    assert "pybullet" not in required_on("3.12")
+    assert {"pin", "rosbags", "numpy"} <= required_on("3.12")
+    extras = {Requirement(d).name for d in project["optional-dependencies"]["sim"]}
+    assert "pybullet" in extras
