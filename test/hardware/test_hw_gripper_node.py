@@ -112,7 +112,7 @@ def test_a_servo_fault_is_reported_and_reset_brings_it_back(rig):
     assert st.hardware_id == f"{emu.port} (Dynamixel ids 1,2)"  # the device: port and servos
     assert "overheating" in st.message and "servo 1" in st.message
     assert dict((kv.key, kv.value) for kv in st.values)["servo_1_hardware_error"] == "0x04"
-    assert "grip kept" in st.message
+    assert "safe state" in st.message and "f_min, which does not hold the bar" in st.message
     assert emu.servos[2].torque_enabled  # the healthy jaw keeps clamping
     client = probe.create_client(Trigger, "/dynamixel_gripper/reset")
     assert spin_until(ex, lambda: client.service_is_ready())

@@ -113,11 +113,15 @@ def test_kill_ends_in_a_hold(matrix, node, phase):
             marks=(
                 pytest.mark.slow,
                 pytest.mark.open_issue,
-                # The servos keep their last goal current when the host falls silent, and in flight
-                # that is the release force f_min: the landing bar slides out. The MX-106 has no
-                # safe current of its own on host loss (docs/hardware.md, "Keeping the grip").
+                # A known loss, not a hold: no write reaches the servos over a dead bus, so they
+                # keep their last goal current (with their bus watchdog armed they turn torque
+                # off), and in free flight that is the release force f_min, which cannot hold the
+                # landing bar: it drops (about -388 mm). The MX-106 has no safe current of its own
+                # on host loss (docs/faults.md, "A bus that dies in free flight"). Strict: a pass
+                # means the loss is gone and this mark and the docs must change.
                 pytest.mark.xfail(
-                    reason="servos keep f_min on a silent bus in flight", strict=False
+                    reason="a bus that dies in free flight loses the bar: the servos keep f_min",
+                    strict=True,
                 ),
             ),
         ),

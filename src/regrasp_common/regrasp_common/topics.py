@@ -35,6 +35,10 @@ DIAGNOSTICS = "/diagnostics"
 # qualified by its namespace: at level ERROR the supervisor of the same namespace aborts a running
 # regrasp into the hold with its message as the reason.
 GRIPPER_HARDWARE_DIAGNOSTIC = "regrasp_hardware: dynamixel gripper"
+# Its values of the bus-health gate (issue #28): "false" in FLIGHT_READY_KEY, and the supervisor
+# releases no toss (the reason in FLIGHT_READY_REASON_KEY); a missing key is ready.
+FLIGHT_READY_KEY = "flight_ready"
+FLIGHT_READY_REASON_KEY = "flight_ready_reason"
 ROBOT_DESCRIPTION = "robot_description"
 TF = "tf"
 TF_STATIC = "tf_static"

@@ -343,6 +343,12 @@ class SupervisorNode(Node):
         for st in msg.status:
             if st.name != self.diagnostics.qualified(topics.GRIPPER_HARDWARE_DIAGNOSTIC):
                 continue
+            # the bus-health gate (issue #28): no toss released over a bus that may not last it
+            kv = {v.key: v.value for v in st.values}
+            ready = kv.get(topics.FLIGHT_READY_KEY, "true") != "false"
+            self.controller.set_flight_veto(
+                "" if ready else kv.get(topics.FLIGHT_READY_REASON_KEY) or st.message
+            )
             if st.level == DiagnosticStatus.ERROR and self.controller.active:
                 reason = f"gripper hardware fault: {st.message}"
                 self.get_logger().error(reason + " Aborting the regrasp")

@@ -41,6 +41,20 @@ from regrasp_hardware.dynamixel.gripper import (
     GripperSettings,
 )
 
+# What the safe state does, as the diagnostics (and so the supervisor's reason) say it. The hold
+# command is written every cycle, but a write reaches the servos only over a working bus: on a bus
+# that died they keep their last goal current (or, with the servos' bus watchdog armed, turn their
+# torque off), and in free flight that is the release force f_min, which cannot hold the bar
+# (docs/faults.md, "A bus that dies in free flight").
+# The bus-health gate's values in the diagnostics (the supervisor reads them: no toss released
+# while "flight_ready" is "false").
+FLIGHT_READY_KEY = topics.FLIGHT_READY_KEY
+FLIGHT_READY_REASON_KEY = topics.FLIGHT_READY_REASON_KEY
+SAFE_STATE_TEXT = (
+    "safe state (commands refused; the hold command reaches the servos only over a working bus: "
+    "a bus lost in free flight leaves them at f_min, which does not hold the bar)"
+)
+
 
 class DynamixelGripperNode(Node):
     def __init__(self, **kwargs):
@@ -70,6 +84,7 @@ class DynamixelGripperNode(Node):
         self._period = 1.0 / self.hw.cycle_rate
         self._last_cycle = 0.0
         self._last_state = self.core.state
+        self._last_ready = self.core.flight_ready()[0]
         self.joint_pub = self.create_publisher(JointState, self.hw.joint_states_topic, CONTROL)
         ids = ",".join(str(i) for i in self.hw.gripper_ids)
         self.diagnostics = NodeDiagnostics(
@@ -143,8 +158,11 @@ class DynamixelGripperNode(Node):
             js.velocity = list(sample.velocity)
             js.effort = list(sample.effort)
             self.joint_pub.publish(js)
-        if self.core.state is not self._last_state:  # at once on a change, besides the 1 Hz report
+        ready = self.core.flight_ready()[0]
+        # at once on a change of state or of flight readiness, besides the 1 Hz report
+        if self.core.state is not self._last_state or ready != self._last_ready:
             self._last_state = self.core.state
+            self._last_ready = ready
             self.diagnostics.publish()
 
     def status(self) -> Status:
@@ -153,7 +171,7 @@ class DynamixelGripperNode(Node):
         c = self.core
         holding = c.holding_on_silence(now_seconds(self))
         if c.state is DriverState.FAULT:
-            level, message = ERROR, f"safe state (grip kept, commands refused): {c.fault}"
+            level, message = ERROR, f"{SAFE_STATE_TEXT}: {c.fault}"
         elif c.state is DriverState.CLOSED:
             level, message = STALE, "closed"
         elif holding or c.comm_failures:
@@ -165,7 +183,12 @@ class DynamixelGripperNode(Node):
             )
         else:
             level, message = OK, "running"
+        ready, why = c.flight_ready()
+        if level == OK and not ready:
+            level, message = WARN, f"bus not flight-ready, no toss is released: {why}"
         values = {
+            FLIGHT_READY_KEY: str(ready).lower(),
+            FLIGHT_READY_REASON_KEY: why,
             "state": c.state.value,
             "fault": c.fault,
             "cycles": str(c.cycles),
@@ -182,8 +205,8 @@ class DynamixelGripperNode(Node):
 
     def _on_fault(self, reason: str) -> None:
         self.get_logger().error(
-            f"gripper in the safe state (grip kept at >= {self.hw.safe_force} N, commands "
-            f"refused): {reason}"
+            f"gripper in the safe state (the hold command, >= {self.hw.safe_force} N, is written "
+            f"every cycle, best effort; commands refused): {reason}"
         )
 
     def _on_reset(self, request, response):

@@ -123,6 +123,24 @@ class Hardware:
     max_comm_failures: int = spec(
         "Consecutive failed bus cycles before the safe state", lo=1, hi=1000, default=3
     )
+    health_window: float = spec(
+        "The bus-health gate: how far back the driver looks at its bus cycles when it says "
+        "whether the bus is flight-ready (no toss is released otherwise)",
+        unit="s",
+        lo=0.0,
+        lo_open=True,
+        hi=60.0,
+        default=1.0,
+    )
+    health_max_latency: float = spec(
+        "The bus-health gate: a bus cycle (write and read) slower than this within "
+        "health_window makes the bus not flight-ready",
+        unit="s",
+        lo=0.0,
+        lo_open=True,
+        hi=10.0,
+        default=0.1,
+    )
     packet_latency: float = spec(
         "Latency the SDK allows for a status packet (its LATENCY_TIMER; "
         "set the USB adapter's latency_timer to match)",

@@ -305,6 +305,10 @@ def push(ctl, run, m):
     if fr.released_cmd:
         # decelerating, still clamped: open once the arm really decelerates
         if accel < -G - RELEASE_DECEL_MARGIN:
+            veto = ctl.flight_vetoed()  # the bus-health gate (RegraspController.set_flight_veto)
+            if veto:
+                ctl._finish(m.t, Phase.ABORT, veto)
+                return ctl.safe_hold_command(m)
             ctl._go(
                 m.t,
                 Phase.RELEASE_BRAKE,

@@ -120,6 +120,9 @@ class RegraspController:
                 f"cLQR gains K = {self.gains} must be positive; check clqr.q and clqr.r"
             )
         self.phases = phase_controllers()
+        # The bus-health gate (issue #28): while set, no toss is released into free flight; see
+        # set_flight_veto.
+        self.flight_veto = ""
         self.fast_settings: FastSettings | None = None
         if params.mode == "fast":
             if self.options.name not in ("regrasp", "open_loop"):
@@ -789,8 +792,28 @@ class RegraspController:
     def time_in_phase(self, m: Measurement) -> float:
         return m.t - self._phase_since
 
+    def set_flight_veto(self, reason: str) -> None:
+        """Non-empty: the gripper's link may not last a flight (the Dynamixel driver's recent bus
+        health: failed cycles, slow cycles), so no toss is released: the release aborts into the
+        safe hold with the bar still clamped, naming `reason`. Empty: tosses are released. A bar
+        in free flight when the bus dies is lost (the servos keep f_min; docs/faults.md)."""
+        self.flight_veto = str(reason or "")
+
+    def flight_vetoed(self) -> str:
+        """The abort reason when a release must not happen now, else ''."""
+        if not self.flight_veto:
+            return ""
+        return (
+            f"toss not released: the gripper's bus may not last the flight ({self.flight_veto}); "
+            "the bar stays clamped"
+        )
+
     def enter(self, m: Measurement, target: Phase, reason: str) -> Command:
         """Switch to `target` and let its controller command this period."""
+        if target == Phase.RELEASE_BRAKE:
+            veto = self.flight_vetoed()
+            if veto:
+                return self.abort_now(m, veto)
         self.go(m.t, target, reason)
         if self._run is None:
             raise RuntimeError(f"no regrasp to enter {target.name} in")

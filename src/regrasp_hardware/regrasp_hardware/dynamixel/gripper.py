@@ -21,8 +21,10 @@ raised to at least `safe_torque` for each clamping jaw, and `holding_on_silence`
 
 from __future__ import annotations
 
+import collections
 import enum
 import math
+import time
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -68,6 +70,8 @@ class GripperSettings:
     max_comm_failures: int
     safe_torque: float = 0.0  # N m per jaw: the least clamp on silence and in FAULT
     release_on_stop: bool = False  # close(): torque off even while a jaw clamps
+    health_window: float = 1.0  # s: the bus cycles flight_ready looks at
+    health_max_latency: float = 0.1  # s: a slower cycle in the window: not flight-ready
 
     @classmethod
     def from_section(cls, hw, jaws=None) -> "GripperSettings":
@@ -91,6 +95,8 @@ class GripperSettings:
             max_comm_failures=hw.max_comm_failures,
             safe_torque=jaw_torque(hw.safe_force, jaws.lever_arm),
             release_on_stop=hw.release_on_stop,
+            health_window=hw.health_window,
+            health_max_latency=hw.health_max_latency,
         )
 
     @property
@@ -134,6 +140,9 @@ class GripperDriverCore:
         self.command_time: float | None = None
         self.last_sample: JawSample | None = None
         self.on_fault: Callable[[str], None] | None = None
+        # the bus-health gate: (monotonic time, cycle ok, cycle latency s) of the recent cycles
+        self.clock: Callable[[], float] = time.monotonic
+        self._health: collections.deque[tuple[float, bool, float]] = collections.deque()
 
     # -- lifecycle --------------------------------------------------------------------------
     def start(self) -> None:
@@ -254,15 +263,18 @@ class GripperDriverCore:
         for jaw, i in enumerate(self.s.ids):
             goal[i], sat = self.goal_current_units(command[jaw], jaw)
             saturated |= sat
+        t0 = self.clock()
         try:
             self.bus.write_goal_currents(goal)
             raw, errors = self.bus.read_state()
         except DynamixelPortError as exc:
             self.comm_failures += 1
+            self._record_cycle(t0, False)
             self._enter_fault(f"port gone: {exc}")
             return None
         except DynamixelCommError as exc:
             self.comm_failures += 1
+            self._record_cycle(t0, False)
             if self.comm_failures >= self.s.max_comm_failures:
                 self._enter_fault(
                     f"communication lost: {self.comm_failures} bus cycles in a row "
@@ -271,6 +283,7 @@ class GripperDriverCore:
             return None
         self.comm_failures = 0
         self.cycles += 1
+        self._record_cycle(t0, True)
         alerted = [i for i, e in errors.items() if e & ct.ERROR_ALERT_BIT]
         if alerted:
             self._hardware_fault(alerted)
@@ -280,6 +293,37 @@ class GripperDriverCore:
         sample = self._convert(raw, goal, saturated)
         self.last_sample = sample
         return sample
+
+    # -- the bus-health gate ----------------------------------------------------------------
+    def _record_cycle(self, t0: float, ok: bool) -> None:
+        t = self.clock()
+        self._health.append((t, ok, t - t0))
+        while self._health and self._health[0][0] < t - self.s.health_window:
+            self._health.popleft()
+
+    def flight_ready(self) -> tuple[bool, str]:
+        """Whether the bus's recent health says it will last a flight: RUNNING, at least one
+        cycle in the last `health_window` s, none of them failed and none slower than
+        `health_max_latency`. (False, why) otherwise. A bus that dies without warning still can;
+        a bar in free flight then is lost (docs/faults.md)."""
+        if self.state is not DriverState.RUNNING:
+            return False, f"the driver is {self.state.value}" + (
+                f": {self.fault}" if self.fault else ""
+            )
+        now, w = self.clock(), self.s.health_window
+        recent = [c for c in self._health if c[0] >= now - w]
+        if not recent:
+            return False, f"no bus cycle in the last {w:g} s"
+        failed = sum(1 for _, ok, _ in recent if not ok)
+        if failed:
+            return False, f"{failed} failed bus cycle(s) in the last {w:g} s"
+        slow = max(lat for _, _, lat in recent)
+        if slow > self.s.health_max_latency:
+            return False, (
+                f"a bus cycle took {slow * 1e3:.1f} ms > hardware.health_max_latency "
+                f"{self.s.health_max_latency * 1e3:g} ms in the last {w:g} s"
+            )
+        return True, ""
 
     def _fault_cycle(self) -> JawSample | None:
         """In FAULT: keep writing the hold command (the grip), read the jaws if they answer."""
