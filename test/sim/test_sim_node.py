@@ -307,3 +307,27 @@ def test_lockstep_waits_for_the_trackers_answer_to_each_frame(ros_context):
         assert sim._periods - periods <= 6, "after it spoke, a frame waits for its answer"
     finally:
         _close(ex, sim, driver, tracker)
+
+
+def test_a_late_wall_clock_simulator_skips_ahead_instead_of_bursting(ros_context):
+    # On the wall clock the simulator is the hardware: a period it missed is not made up for by a
+    # burst of periods that would run the plant open-loop, the controller's callbacks queued
+    # behind it. At most WALL_CLOCK_MAX_BATCH periods per tick; the rest of the lag is skipped.
+    from regrasp_sim.sim_node import WALL_CLOCK_MAX_BATCH
+
+    sim = _sim(
+        ros_context,
+        **{"sim.lockstep": False, "sim.wall_clock": True, "sim.control_period": 0.004},
+    )
+    try:
+        sim._time_base -= 0.5  # half a second behind the wall clock
+        before, lag = sim._periods, time.time() - sim.sim_time
+        sim._on_free_run_timer()
+        assert sim._periods - before == WALL_CLOCK_MAX_BATCH
+        # the lag less the periods stepped is skipped (whole periods), and sim time is back at
+        # the wall clock
+        assert sim.skipped == pytest.approx(lag - WALL_CLOCK_MAX_BATCH * 0.004, abs=0.0045)
+        assert sim.sim_time == pytest.approx(time.time(), abs=0.01)
+        assert sim.status().values["skipped_s"] == sim.skipped
+    finally:
+        sim.destroy_node()

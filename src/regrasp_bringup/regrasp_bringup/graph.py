@@ -89,12 +89,25 @@ NODES: tuple[NodeSpec, ...] = (
     ),
 )
 NODE_NAMES = tuple(s.name for s in NODES)
+# Nodes a run may add to the graph's processes: the recorder, composed with the loop's nodes in
+# real time (launcher.LOOP_NODES: a topic recorded from another process costs its publisher a
+# cross-process delivery per message, docs/real_time.md).
+RECORDER = "recorder"
+EXTRA_NODES: tuple[NodeSpec, ...] = (
+    NodeSpec(
+        RECORDER,
+        "regrasp_bringup.recorder_node",
+        "RecorderNode",
+        "regrasp_bringup",
+        "recorder_node",
+    ),
+)
 EXECUTORS = ("single", "events")
 ALL_NODES = "*"  # key of `overrides` that applies to every node
 
 
 def spec_of(name: str) -> NodeSpec:
-    for s in NODES:
+    for s in NODES + EXTRA_NODES:
         if s.name == name:
             return s
     raise ConfigError(f"unknown node '{name}'; the graph's nodes: {', '.join(NODE_NAMES)}")

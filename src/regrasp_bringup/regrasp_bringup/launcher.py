@@ -14,9 +14,9 @@ environment of regrasp_common.ros_env.child_environment() (DDS on loopback).
 Layouts:
 - `per-node`: every node in a process of its own.
 - `composed`: the loop's nodes (LOOP_NODES: the simulator or the hardware drivers, the arm
-  controller, the gripper driver, robot_state and the supervisor) share one process and one
-  executor; the tracker has its own (the camera's work must not delay a control period), and so
-  has whoever records (the demo's process). Real time's default: docs/real_time.md says why.
+  controller, the gripper driver, robot_state and the supervisor, and the recorder when one is
+  launched) share one process and one executor; the tracker has its own (the camera's work must
+  not delay a control period). Real time's default: docs/real_time.md says why.
 
 No orphan is ever left:
 - every child is the leader of its own process group (a terminal's Ctrl-C reaches only the launcher,
@@ -59,8 +59,10 @@ from regrasp_common.ros_env import child_environment
 
 LAUNCH_ID_VAR = "REGRASP_LAUNCH_ID"
 LAYOUTS = ("per-node", "composed")
-# The nodes that one control period passes through: composed, they share a process.
-LOOP_NODES = ("sim", "arm_motion", "gripper_driver", "robot_state", "supervisor")
+# The nodes that one control period passes through: composed, they share a process. A recorder
+# launched with them joins them (a topic recorded from another process costs its publisher a
+# cross-process delivery per message: docs/real_time.md), as rosbag2's composable recorder does.
+LOOP_NODES = ("sim", "arm_motion", "gripper_driver", "robot_state", "supervisor", "recorder")
 LOOP_PROCESS = "loop"  # the name of the composed loop's process (and of its log file)
 # Real time's layout (`regrasp demo/bringup --real-time`): docs/real_time.md gives the budget.
 DEFAULT_REAL_TIME_LAYOUT = "composed"

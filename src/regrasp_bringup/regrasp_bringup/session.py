@@ -126,13 +126,17 @@ class RegraspSession:
         namespace: str = "",
         real_time: bool = False,
         wait_topics: tuple[str, ...] | None = None,
+        remote_recorder: str | None = None,
     ):
         """`inject`: a regrasp_common.inject.Injection (or None). Its kills and bus faults are
         done here when the supervisor's status first shows their phase; the plant/sensor kinds must
         already be in the simulator's overrides (`Injection.sim_parameters`, as the demo does).
         real_time: the graph runs on the system clock (graph.real_time_parameters); the
         recorder and the client take it too. wait_topics: the topics the recorder must have before
-        a run (default: the loop's when this session builds the graph, none with nodes=())."""
+        a run (default: the loop's when this session builds the graph, none with nodes=()).
+        remote_recorder: the name of a recorder node that runs in another process (composed with
+        the loop's nodes, launcher.LOOP_NODES) instead of one here: the session waits for its
+        subscriptions to `wait_topics` the same way."""
         ensure_ros_environment()
         import rclpy
         from rclpy.action import ActionClient
@@ -232,6 +236,12 @@ class RegraspSession:
         self.reset_client = self.client.create_client(ResetSim, topics.SIM_RESET)
         self.action = ActionClient(self.client, Regrasp, topics.REGRASP_ACTION)
         self._closed = False
+        if remote_recorder is not None:
+            try:
+                self._wait_for_remote_recorder(remote_recorder, wait_topics or ())
+            except BaseException:
+                self.close()
+                raise
         if self.recorder is not None:
             if wait_topics is None:
                 wait_topics = RECORDED_LOOP_TOPICS if nodes is None else ()
@@ -251,6 +261,29 @@ class RegraspSession:
             missing = sorted(wanted - set(self.recorder.recorded_topics()))
             raise RuntimeError(
                 f"the recorder did not find the topics {missing} within {timeout_s} s"
+            )
+
+    def _wait_for_remote_recorder(self, name: str, wait_topics, timeout_s: float = 20.0) -> None:
+        """As `_wait_for_recorder`, for a recorder node of another process: from the graph's
+        record of its subscriptions."""
+        wanted = {topics.resolve(t, self.namespace) for t in wait_topics}
+        if self.real_time:
+            wanted.discard(topics.resolve(topics.CLOCK, self.namespace))
+        ns = self.namespace or "/"
+        seen: set[str] = set()
+
+        def subscribed() -> bool:
+            try:
+                found = self.client.get_subscriber_names_and_types_by_node(name, ns)
+            except Exception:  # not discovered yet
+                return False
+            seen.clear()
+            seen.update(t for t, _ in found)
+            return wanted <= seen
+
+        if not self.spin_until(subscribed, timeout_s):
+            raise RuntimeError(
+                f"the recorder did not find the topics {sorted(wanted - seen)} within {timeout_s} s"
             )
 
     # -- observation ------------------------------------------------------------------------
@@ -355,12 +388,21 @@ class RegraspSession:
         offset: float = -1.0,
         timeout_s: float = 300.0,
         settle_s: float = SETTLE_AFTER_RESULT_S,
+        budget=None,
+        idle_s: float = 0.0,
     ) -> SessionResult:
         """Reset to y0, regrasp to y_goal, watch the bar `settle_s` more, and judge it on ground
-        truth."""
+        truth. `budget` (a cpu_budget.CpuBudget): marked around `idle_s` of wall time with the bar
+        held before the goal (idle_start, idle_end) and from the goal to the result (goal,
+        result)."""
         self.reset(y0)
         self.spin_sim(0.02)
         self.wait_tracking()
+        if budget is not None:
+            budget.mark("idle_start")
+            self.spin_until(lambda: False, idle_s)
+            budget.mark("idle_end")
+            budget.mark("goal")
         wall0 = time.monotonic()
         t0 = self.sim_time()
         self.injector.arm()
@@ -382,6 +424,8 @@ class RegraspSession:
                 reason=self.injector.orphan_reason(),
             )
         t1 = self.sim_time()
+        if budget is not None:
+            budget.mark("result")
         self.spin_sim(settle_s)
         wall = time.monotonic() - wall0
         gt = self.ground_truth

@@ -41,6 +41,7 @@ from regrasp_common.jaws import CATCH_FORCE_KEY, jaw_torque
 from regrasp_common.node_main import run_node
 from regrasp_common.params import declare_key, declare_parameters, declare_section
 from regrasp_common.stamps import stamp_from_seconds, stamp_nanoseconds
+from regrasp_common.throttle import Repeats
 from regrasp_interfaces.msg import BarGroundTruth, ObjectState, SupervisorStatus
 from regrasp_interfaces.srv import ResetSim
 from regrasp_sim.camera_faults import CameraFaults, CameraImperfections
@@ -52,10 +53,12 @@ FREE_RUN_TICK = 0.002  # s of wall time between free-running catch-up steps
 # tick once every command topic that spoke is dead).
 LOCKSTEP_TICK_S = 0.01
 FREE_RUN_MAX_BATCH = 200  # periods stepped at most per tick (no spiral when the host is slow)
-# On the wall clock: behind by more than this, the simulation gives up catching up and skips
-# ahead (the world stood still meanwhile; every node sees the gap in the stamps), so a host that
-# cannot keep up is never kept busy by a catch-up that cannot succeed.
-WALL_CLOCK_MAX_LAG_S = 0.2
+# On the wall clock the simulator is the arm's and the camera's hardware: a period it could not
+# step on time is not made up for by a burst of periods (in a composed process a burst would run
+# the plant open-loop, the controller's callbacks queued behind it). It steps at most this many
+# periods per tick and skips the rest of the lag (the world stood still meanwhile; every node
+# sees the gap in the stamps, and the supervisor counts the missed periods).
+WALL_CLOCK_MAX_BATCH = 2
 
 
 class SimNode(Node):
@@ -153,6 +156,7 @@ class SimNode(Node):
             # On the wall clock, a tick per control period: the joint states leave on time.
             tick = self.sim.control_period if self.sim.wall_clock else FREE_RUN_TICK
             self.create_timer(tick, self._on_free_run_timer, clock=self._wall)
+        self._skip_reports = Repeats(1.0)
         self.max_lag = 0.0  # s: how far sim time fell behind the wall clock since the reset
         self.skipped = 0.0  # s of wall time skipped because the host could not keep up
         self.diagnostics = NodeDiagnostics(self)
@@ -264,18 +268,21 @@ class SimNode(Node):
     def _on_free_run_timer(self) -> None:
         rtf = self.sim.real_time_factor
         if self.sim.wall_clock:
+            period = self.sim.control_period
             lag = time.time() - self.sim_time
-            self.max_lag = max(self.max_lag, lag - self.sim.control_period)
-            if lag > WALL_CLOCK_MAX_LAG_S:
-                self.skipped += lag
-                self._time_base += lag
-                self.get_logger().warning(
-                    f"free-running: {lag * 1e3:.0f} ms behind the wall clock: the host cannot "
-                    f"keep up, skipping ahead",
-                    throttle_duration_sec=1.0,
-                )
-                lag = 0.0
-            n = min(int(lag / self.sim.control_period), FREE_RUN_MAX_BATCH)
+            self.max_lag = max(self.max_lag, lag - period)
+            n = int(lag / period)
+            if n > WALL_CLOCK_MAX_BATCH:
+                skip = (n - WALL_CLOCK_MAX_BATCH) * period
+                self.skipped += skip
+                self._time_base += skip
+                if self._skip_reports.count(time.monotonic()):
+                    self.get_logger().warning(
+                        f"free-running: {lag * 1e3:.0f} ms behind the wall clock: the host cannot "
+                        f"keep up, skipping ahead ({self._skip_reports.since_report} times since "
+                        f"the last report, {self.skipped * 1e3:.0f} ms since the reset)"
+                    )
+                n = WALL_CLOCK_MAX_BATCH
         elif rtf <= 0.0:
             n = FREE_RUN_MAX_BATCH
         else:
@@ -293,6 +300,8 @@ class SimNode(Node):
             "periods_since_reset": self._periods,
             "lockstep": self.sim.lockstep,
             "dead_command_topics": ", ".join(dead),
+            "skipped_s": self.skipped,
+            "max_lag_s": self.max_lag,
         }
         if dead:
             return Status(WARN, f"no {' and '.join(dead)} commands: stepping without them", values)

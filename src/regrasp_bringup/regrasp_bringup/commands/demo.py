@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import shutil
 import sys
 import tempfile
@@ -59,6 +60,9 @@ DEMO_SECTIONS = (
 # SCHED_FIFO priority of the nodes in real time (the recorder and client one below): none by
 # default. A graph that needs more CPU than the host has starves every other process under it.
 DEFAULT_RT_PRIORITY = 0
+# Real time: wall seconds the graph runs with the bar held before the goal, to measure its idle
+# CPU (summary.json's `cpu`).
+IDLE_WINDOW_S = 2.0
 # Wall-clock limit of a real-time regrasp (it takes about as long as its sim time, a few seconds).
 REAL_TIME_TIMEOUT_S = 60.0
 # The longest --timeout taken (a day; issue #28: durations are bounded).
@@ -246,6 +250,7 @@ def _start_nodes(
     namespace: str = "",
     nice: int = 0,
     layout: str = "composed",
+    record_dir: Path | None = None,
 ):
     """Real time: the graph's nodes in processes of their own (the layout), on the system
     clock."""
@@ -256,9 +261,18 @@ def _start_nodes(
         from regrasp_hardware.emulated_gripper import SIM_REMAP_RULE
 
         remaps = {"sim": [SIM_REMAP_RULE]}
+    names = None
+    if record_dir is not None and layout != "per-node":
+        # the recorder joins the loop's process (launcher.LOOP_NODES): recorded from another
+        # process, every loop topic would cost its publisher a cross-process delivery per message
+        from regrasp_bringup.graph import NODE_NAMES, RECORDER
+
+        names = [*NODE_NAMES, RECORDER]
+        overrides = {**overrides, RECORDER: {"bag_dir": str(record_dir)}}
     launcher = Launcher(
         config,
         arm=arm,
+        nodes=names,
         overrides=overrides,
         real_time=True,
         executor=executor,
@@ -322,6 +336,8 @@ def run(args) -> int:
     launcher = None
     node_codes = None
     prio = 0
+    layout = (args.layout or DEFAULT_REAL_TIME_LAYOUT) if real_time else "in-process"
+    recorder_apart = real_time and layout != "per-node"
     if real_time:
         prio = DEFAULT_RT_PRIORITY if args.rt_priority is None else args.rt_priority
         launcher = _start_nodes(
@@ -334,13 +350,14 @@ def run(args) -> int:
             prio,
             args.namespace,
             args.nice,
-            args.layout or DEFAULT_REAL_TIME_LAYOUT,
+            layout,
+            bag_dir,
         )
         # the recorder must keep up (below the nodes under SCHED_FIFO)
         why = set_nice(args.nice) or set_rt_priority(max(prio - 1, 0))
         if why:
             print(f"regrasp demo: warning: {why}", file=sys.stderr)
-    result, failure, session = None, "", None
+    result, failure, session, budget = None, "", None, None
     try:
         try:
             session = RegraspSession(
@@ -348,7 +365,7 @@ def run(args) -> int:
                 arm=arm,
                 overrides=overrides,
                 executor=executor,
-                record_dir=bag_dir,
+                record_dir=None if recorder_apart else bag_dir,
                 hardware_gripper=args.hardware_gripper,
                 tolerance_m=cfg.supervision.goal_tolerance,
                 inject=args.injection,
@@ -356,8 +373,21 @@ def run(args) -> int:
                 real_time=real_time,
                 nodes=() if real_time else None,
                 wait_topics=RECORDED_LOOP_TOPICS if real_time else None,
+                remote_recorder="recorder" if recorder_apart else None,
             )
-            result = session.regrasp(y0, yd, timeout_s=args.timeout)
+            if launcher is not None:
+                from regrasp_bringup.cpu_budget import CpuBudget
+
+                budget = CpuBudget(
+                    {**{p.name: p.pid for p in launcher.processes}, "demo": os.getpid()}
+                )
+            result = session.regrasp(
+                y0,
+                yd,
+                timeout_s=args.timeout,
+                budget=budget,
+                idle_s=IDLE_WINDOW_S if budget is not None else 0.0,
+            )
         except (TimeoutError, RuntimeError) as exc:
             # Also a graph that never came up (a host too busy to start it): no regrasp began, the
             # jaws kept the bar as they start, clamped; the summary says why.
@@ -393,7 +423,7 @@ def run(args) -> int:
             "namespace": args.namespace,
             "real_time": real_time,
             "executor": executor,
-            "layout": (args.layout or DEFAULT_REAL_TIME_LAYOUT) if real_time else "in-process",
+            "layout": layout,
             "control_rate_hz": cfg.loop.control_rate,
             "rt_priority": prio,
             "nice": getattr(args, "nice", 0),
@@ -436,6 +466,9 @@ def run(args) -> int:
     add_estimate_truth(summary, cfg)
     if node_codes is not None:
         summary["node_exit_codes"] = node_codes
+    if budget is not None:
+        # the CPU of each process, idle and over the regrasp (the layouts' budget: real_time.md)
+        summary["cpu"] = budget.summary(1.0 / cfg.loop.control_rate)
     if args.no_record:
         shutil.rmtree(bag_dir.parent, ignore_errors=True)
         summary["bag"] = None
