@@ -61,12 +61,41 @@ def test_recorded_mcap_reads_back_with_rosbags_and_mcap(ros_context, tmp_path, g
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         schemas = {s.name for s in reader.get_summary().schemas.values()}
         assert "regrasp_interfaces/msg/SupervisorStatus" in schemas
+        # compressed by default: every chunk zstd (what both readers above decompressed)
+        chunks = reader.get_summary().chunk_indexes
+        assert chunks and {c.compression for c in chunks} == {"zstd"}
+        assert sum(c.compressed_size for c in chunks) < sum(c.uncompressed_size for c in chunks)
         for _schema, channel, _message, decoded in reader.iter_decoded_messages():
             if channel.topic in got:
                 got[channel.topic] += 1
             if channel.topic == topics.resolve(topics.SUPERVISOR_STATUS):
                 assert decoded.phase_name == "SLIDE"
     assert got == sent
+
+
+@pytest.mark.parametrize("compression", ["zstd", "none"])
+def test_compression_of_the_chunks_is_the_parameter(ros_context, tmp_path, compression):
+    """`compression: none` writes plain chunks; zstd makes the synthetic camera's frames (flat
+    grey with one moving row, as a rendered scene is mostly flat) many times smaller."""
+    from mcap.reader import make_reader
+
+    bag, sent, counts = _record(
+        ros_context, tmp_path, "mcap", topics=list(TOPIC_TYPES.items()), compression=compression
+    )
+    assert counts == sent
+    (mcap_file,) = bag.glob("*.mcap")
+    with open(mcap_file, "rb") as f:
+        reader = make_reader(f)
+        chunks = reader.get_summary().chunk_indexes
+        n = sum(1 for _ in reader.iter_messages())
+    assert n == sum(sent.values())
+    assert {c.compression for c in chunks} == {"" if compression == "none" else "zstd"}
+    raw = sum(c.uncompressed_size for c in chunks)
+    stored = sum(c.compressed_size for c in chunks)
+    if compression == "none":
+        assert stored == raw
+    else:
+        assert stored * 10 < raw, (stored, raw)
 
 
 def test_sqlite3_storage_and_header_stamps(ros_context, tmp_path):
@@ -92,6 +121,8 @@ def test_bad_storage_and_existing_bag_are_refused(ros_context, tmp_path):
 
     with pytest.raises(BagError, match="storage = 'zip' is not one of mcap, sqlite3"):
         RecorderNode(topics=[], bag_dir=tmp_path / "a", storage="zip", context=ros_context)
+    with pytest.raises(BagError, match="compression = 'gzip' is not one of zstd, none"):
+        RecorderNode(topics=[], bag_dir=tmp_path / "c", compression="gzip", context=ros_context)
     (tmp_path / "b").mkdir()
     with pytest.raises(BagError, match="exists already"):
         RecorderNode(topics=[], bag_dir=tmp_path / "b", storage="mcap", context=ros_context)

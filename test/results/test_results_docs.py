@@ -26,7 +26,7 @@ def test_every_table_in_the_docs_is_its_results_file():
 
 def test_markers_name_producers_and_results_carry_their_commands():
     marked = {name for rel in DOC_FILES for name, _ in doc_blocks((ROOT / rel).read_text())}
-    assert {"model_real", "model_one_at_a_time", "model_fast", "sim_fast"} <= marked
+    assert {"model_real", "model_one_at_a_time", "model_fast", "sim_fast", "demo_bag"} <= marked
     for name in marked:
         assert name in REGISTRY
         s = json.loads((ROOT / "results" / f"{name}.json").read_text())
@@ -58,7 +58,8 @@ def test_a_missing_results_file_is_named(tmp_path):
     (tmp_path / "README.md").write_text(
         "<!-- results:model_real -->\n<!-- /results:model_real -->\n"
     )
-    (tmp_path / "docs" / "evaluation.md").write_text("")
+    for rel in DOC_FILES[1:]:
+        (tmp_path / rel).write_text("")
     assert stale_tables(tmp_path) == ["README.md: model_real (results/model_real.json is missing)"]
     with pytest.raises(FileNotFoundError, match="model_real"):
         rewrite_tables(tmp_path)

@@ -15,8 +15,9 @@ The bag is flushed every `flush_period_s` (steady clock) so a crash loses at mos
 `close()` (idempotent; called by run_node after Ctrl-C / SIGTERM)
 writes the index and metadata.yaml.
 
-Parameters: bag_dir, storage (mcap | sqlite3), topics (names, or name:type; empty: every topic
-discovered), exclude, stamp_source (receive | header), flush_period_s, discovery_period_s.
+Parameters: bag_dir, storage (mcap | sqlite3), compression (zstd | none: MCAP's chunk
+compression, zstd by default), topics (names, or name:type; empty: every topic discovered),
+exclude, stamp_source (receive | header), flush_period_s, discovery_period_s.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from regrasp_bringup.bags import STORAGES, BagError, BagWriter, regrasp_typestore
-from regrasp_bringup.bags.writer import offered_qos, qos_of_endpoint
+from regrasp_bringup.bags.writer import COMPRESSIONS, offered_qos, qos_of_endpoint
 from regrasp_common.diagnostics import ERROR, OK, WARN, NodeDiagnostics, Status
 from regrasp_common.errors import ConfigError
 from regrasp_common.node_main import run_node
@@ -103,6 +104,11 @@ class RecorderParameters:
         "directory of the bag to create (must not exist); empty: bag_<date>_<time>", default=""
     )
     storage: str = spec("storage plugin", default="mcap", choices=STORAGES)
+    compression: str = spec(
+        "MCAP chunk compression (zstd: readable by every MCAP reader; sqlite3 bags: none)",
+        default="zstd",
+        choices=COMPRESSIONS,
+    )
     # No default: unset means every topic of the graph (rclpy cannot type an empty list).
     topics: list[str] | None = spec(
         "topics to record, 'name' or 'name:pkg/msg/Type'; unset: every topic of the graph "
@@ -137,6 +143,7 @@ class RecorderNode(Node):
         bag_dir: str | Path | None = None,
         storage: str | None = None,
         *,
+        compression: str | None = None,
         stamp_source: str | None = None,
         exclude: list[str] | None = None,
         flush_period_s: float | None = None,
@@ -149,6 +156,7 @@ class RecorderNode(Node):
             k: v
             for k, v in dict(
                 storage=storage,
+                compression=compression,
                 stamp_source=stamp_source,
                 exclude=exclude,
                 flush_period_s=flush_period_s,
@@ -173,7 +181,7 @@ class RecorderNode(Node):
             None if topics is None else {name: typ for name, typ in topics}
         )
         self._typestore = regrasp_typestore()
-        self._writer = BagWriter(self.bag_dir, self.storage, self._typestore)
+        self._writer = BagWriter(self.bag_dir, self.storage, self._typestore, p.compression)
         self._subs: dict[str, object] = {}
         self._fallback_qos: set[str] = set()  # subscribed before any publisher was known
         self._has_header: dict[str, bool] = {}
@@ -201,7 +209,8 @@ class RecorderNode(Node):
         self.diagnostics.add("bag", self.status)
         self._discover()
         self.get_logger().info(
-            f"recording into {self.bag_dir} ({self.storage}); topics: "
+            f"recording into {self.bag_dir} ({self.storage}, compression "
+            f"{self._writer.compression}); topics: "
             f"{'all' if self._wanted is None else ', '.join(self._wanted)}"
         )
 

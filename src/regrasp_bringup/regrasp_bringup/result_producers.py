@@ -392,4 +392,70 @@ register(
     )
 )
 
+
+# ---- the demo's bag: its size on disk, compressed by default ------------------------------------
+def mcap_sizes(bag_dir: Path) -> dict:
+    """The size of a bag's MCAP file and of its chunks as written and uncompressed (the chunk
+    index holds both), so the same bag without compression is `file - compressed + uncompressed`
+    bytes: only the chunks' payload differs (and 4 bytes of each chunk's compression name)."""
+    from mcap.reader import make_reader
+
+    (mcap_file,) = sorted(Path(bag_dir).glob("*.mcap"))
+    with open(mcap_file, "rb") as f:
+        summary = make_reader(f).get_summary()
+    chunks = summary.chunk_indexes if summary is not None else []
+    stored = sum(c.compressed_size for c in chunks)
+    raw = sum(c.uncompressed_size for c in chunks)
+    size = mcap_file.stat().st_size
+    return {
+        "file_bytes": size,
+        "chunks": len(chunks),
+        "compression": sorted({c.compression or "none" for c in chunks}),
+        "chunk_bytes_stored": stored,
+        "chunk_bytes_uncompressed": raw,
+        "uncompressed_file_bytes": size - stored + raw,
+        "messages": summary.statistics.message_count if summary and summary.statistics else 0,
+    }
+
+
+def _bag_collect(out: Path) -> dict:
+    from regrasp_bringup.bags import open_bag
+
+    d = json.loads((out / "demo" / "summary.json").read_text())
+    with open_bag(out / "demo" / "bag") as b:
+        duration = b.duration_s
+        images = b.topics["/camera/image_raw"].count if "/camera/image_raw" in b.topics else 0
+    return {
+        "success": d.get("success"),
+        "bag_duration_s": duration,
+        "images": images,
+        **mcap_sizes(out / "demo" / "bag"),
+    }
+
+
+def _bag_table(s: dict) -> str:
+    mb = 1e6
+    ratio = s["uncompressed_file_bytes"] / s["file_bytes"]
+    return (
+        "| bag | chunks | messages (images) | sim time | size on disk | uncompressed | ratio |\n"
+        "|---|---|---|---|---|---|---|\n"
+        f"| `regrasp demo`'s `bag/` ({', '.join(s['compression'])}) | {s['chunks']} | "
+        f"{s['messages']} ({s['images']}) | {s['bag_duration_s']:.2f} s | "
+        f"**{s['file_bytes'] / mb:.1f} MB** | {s['uncompressed_file_bytes'] / mb:.1f} MB | "
+        f"**{ratio:.1f}×** |"
+    )
+
+
+register(
+    Producer(
+        name="demo_bag",
+        description="the bag of `regrasp demo` (the paper's case, every topic, the recorder's "
+        "defaults): its MCAP file's size, and the same chunks uncompressed from the chunk index",
+        commands=(("demo", "--out", "{out}/demo"),),
+        collect=_bag_collect,
+        table=_bag_table,
+        heavy=True,
+    )
+)
+
 __all__ = ["REAL", "LABELS"]

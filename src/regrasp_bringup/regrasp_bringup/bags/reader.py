@@ -33,6 +33,11 @@ try:  # rosbags reads sqlite3 bags through apsw when it is installed (it is, wit
 except ImportError:  # pragma: no cover
     _ApswError = sqlite3.DatabaseError
 
+try:  # rosbags decompresses zstd MCAP chunks with the stdlib's zstd (3.14) or its backport
+    from compression.zstd import ZstdError as _ZstdError  # type: ignore[import-not-found]
+except ImportError:
+    from backports.zstd import ZstdError as _ZstdError
+
 # Errors that a cut or damaged storage file raises inside rosbags, mcap parsing or sqlite.
 # apsw's errors (apsw.CorruptError ...) are not sqlite3's: found by the bag property test.
 _CORRUPT = (
@@ -54,6 +59,8 @@ _CORRUPT = (
     TypeError,
     UnicodeDecodeError,
     ZeroDivisionError,
+    # a damaged compressed chunk (the recorder's chunks are zstd by default)
+    _ZstdError,
 )
 # What a message that names a damaged bag keeps of the library's own error text.
 _DETAIL_CHARS = 200

@@ -3,6 +3,10 @@
 A thin layer over rosbags' Writer that adds what a recorder needs: topics by name, a count per
 topic, `flush()` so that what was written survives a crash of the process, and an idempotent
 `close()` that writes metadata.yaml (the bag is complete only after it).
+
+MCAP bags are compressed by default: each chunk with zstd (MCAP's own chunk compression, what
+`ros2 bag record --storage-preset-profile zstd_fast` writes; read by the mcap and rosbags readers,
+Foxglove and rosbag2 without a flag). sqlite3 bags are written as they come.
 """
 
 from __future__ import annotations
@@ -18,12 +22,15 @@ from rosbags.interfaces import (
     QosTime,
 )
 from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
+from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 from rosbags.typesys.store import Typestore
 
 from regrasp_bringup.bags.errors import BagError
 from regrasp_bringup.bags.typestore import regrasp_typestore
 
 STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
+# MCAP chunk compression: zstd (the default), or none.
+COMPRESSIONS = ("zstd", "none")
 BAG_VERSION = 9  # rosbag2's format of Jazzy
 _NO_TIME = QosTime(sec=0, nsec=0)
 
@@ -68,11 +75,24 @@ def qos_of_endpoint(profile) -> Qos:
 class BagWriter:
     """One bag being written. Not thread-safe: call it from one thread (an executor's callbacks)."""
 
-    def __init__(self, path: str | Path, storage: str = "mcap", typestore: Typestore | None = None):
+    def __init__(
+        self,
+        path: str | Path,
+        storage: str = "mcap",
+        typestore: Typestore | None = None,
+        compression: str = "zstd",
+    ):
         if storage not in STORAGES:
             raise BagError(
                 f"bag '{path}': unknown storage '{storage}'; use one of {', '.join(STORAGES)}"
             )
+        if compression not in COMPRESSIONS:
+            raise BagError(
+                f"bag '{path}': unknown compression '{compression}'; use one of "
+                f"{', '.join(COMPRESSIONS)}"
+            )
+        # chunk compression is MCAP's; a sqlite3 bag is never compressed
+        self.compression = compression if storage == "mcap" else "none"
         self.path = Path(path)
         self.storage = storage
         if self.path.exists():
@@ -82,6 +102,9 @@ class BagWriter:
             )
         self.typestore = typestore if typestore is not None else regrasp_typestore()
         self._writer = Writer(self.path, version=BAG_VERSION, storage_plugin=STORAGES[storage])
+        if self.compression == "zstd":
+            # rosbags' STORAGE mode: the MCAP chunks zstd-compressed, the messages as they are
+            self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
         try:
             self._writer.open()
         except (WriterError, OSError) as exc:
