@@ -1,13 +1,27 @@
-"""Declare a node's parameters from config sections: one source for names, ranges and text."""
+"""Declare a node's parameters from config sections: one source for names, ranges and text.
+
+A node reads its parameters once, at start, into frozen dataclasses, so a parameter is read-only
+(`ParameterDescriptor.read_only`): `ros2 param set /supervisor bar.length 0.5` is refused with
+rclpy's "read-only" reason instead of reporting success and changing nothing. A node that can
+apply a change at run time says so for that field (`declare_parameters(..., live={name: apply})`):
+the parameter is writable, a new value is checked against the field's spec like a value at start
+(refused with the reason, the old value kept), and `apply(value)` is called once it is set.
+"""
 
 from __future__ import annotations
 
 import dataclasses
 import difflib
 import typing
-from typing import Any
+from typing import Any, Callable, Mapping
 
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter
 
@@ -29,9 +43,11 @@ _ARRAY = {
 }
 
 
-def _descriptor(name: str, tp, meta) -> ParameterDescriptor:
+def _descriptor(name: str, tp, meta, read_only: bool = True) -> ParameterDescriptor:
     unit = f" [{meta['unit']}]" if meta.get("unit") else ""
-    d = ParameterDescriptor(name=name, description=meta.get("description", "") + unit)
+    d = ParameterDescriptor(
+        name=name, description=meta.get("description", "") + unit, read_only=read_only
+    )
     if typing.get_origin(tp) is list:
         d.type = _ARRAY[typing.get_args(tp)[0]]
     else:
@@ -97,11 +113,11 @@ def _declare(node, full: str, value, desc):
         raise ConfigError(f"parameter '{full}': {exc}") from exc
 
 
-def _declare_field(node, full: str, f, tp):
+def _declare_field(node, full: str, f, tp, read_only: bool = True):
     """Declare one spec field as the parameter `full`; its value, or None where an optional field
     is left unset. A required field left unset is refused, naming it."""
     tp, optional = optional_type(tp)
-    desc = _descriptor(full, tp, f.metadata)
+    desc = _descriptor(full, tp, f.metadata, read_only)
     default = (
         f.default
         if f.default is not dataclasses.MISSING
@@ -118,21 +134,59 @@ def _declare_field(node, full: str, f, tp):
     return list(v) if v is not None and typing.get_origin(tp) is list else v
 
 
-def declare_parameters(node, cls, prefix: str = ""):
+def declare_parameters(
+    node, cls, prefix: str = "", live: Mapping[str, Callable[[Any], None]] | None = None
+):
     """Declare the spec fields of the dataclass `cls` as the node's parameters `prefix.field` (or
     `field` without a prefix: a node's own parameters) and return the dataclass built from their
     values. The one way a node reads parameters: descriptions, units, ranges and allowed values
     (`additional_constraints`) come from the fields' `spec`, and a value of the wrong type, out
     of range, not one of the choices or missing raises ConfigError naming it, before the node
-    runs."""
+    runs. Every parameter is read-only but the fields named in `live`, which the node applies
+    when set: `live[field](value)` after a run-time change that its spec accepts."""
+    live = dict(live or {})
     hints = typing.get_type_hints(cls)
+    known = {f.name for f in dataclasses.fields(cls)}
+    if set(live) - known:
+        raise ValueError(f"live parameters {sorted(set(live) - known)} are no fields of {cls}")
     values: dict[str, Any] = {}
+    fields_by_full = {}
     for f in dataclasses.fields(cls):
         full = f"{prefix}.{f.name}" if prefix else f.name
-        v = _declare_field(node, full, f, hints[f.name])
+        v = _declare_field(node, full, f, hints[f.name], read_only=f.name not in live)
         if v is not None:
             values[f.name] = v
+        if f.name in live:
+            fields_by_full[full] = f
+    if live:
+        _apply_when_set(node, prefix, hints, fields_by_full, live)
     return section_from_mapping(cls, prefix, values)
+
+
+def _apply_when_set(node, prefix: str, hints, fields_by_full, live) -> None:
+    """Check a run-time change of a live parameter against its spec, then apply it."""
+
+    def check(params) -> SetParametersResult:
+        for p in params:
+            f = fields_by_full.get(p.name)
+            if f is None:
+                continue
+            tp, _ = optional_type(hints[f.name])
+            try:
+                field_value(prefix, f.name, tp, p.value, f.metadata)
+            except ConfigError as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
+
+    def apply(params) -> None:
+        for p in params:
+            f = fields_by_full.get(p.name)
+            if f is not None:
+                tp, _ = optional_type(hints[f.name])
+                live[f.name](field_value(prefix, f.name, tp, p.value, f.metadata))
+
+    node.add_on_set_parameters_callback(check)
+    node.add_post_set_parameters_callback(apply)
 
 
 def declare_section(node, section: str):

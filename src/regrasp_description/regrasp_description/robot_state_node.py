@@ -11,7 +11,8 @@ the tracker's `regrasp/object_state` (y is the top end above the contact point, 
 y - L/2 above it): what the robot knows, never ground truth. Names are relative (namespaces work).
 
 Parameters: arm (planar3 | iiwa), tf_rate [Hz], and the sections bar and camera (the camera's
-distance from the contact point follows them as in the simulator).
+distance from the contact point follows them as in the simulator). All are read-only but tf_rate,
+which takes effect when set (`ros2 param set /robot_state tf_rate 30`).
 """
 
 from __future__ import annotations
@@ -81,7 +82,7 @@ class RobotStateParameters:
 class RobotStateNode(Node):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
-        own = declare_parameters(self, RobotStateParameters)
+        own = declare_parameters(self, RobotStateParameters, live={"tf_rate": self._set_tf_rate})
         arm = own.arm
         self.bar = declare_section(self, "bar")
         cam = declare_section(self, "camera")
@@ -112,6 +113,11 @@ class RobotStateNode(Node):
             f"fixed joints, camera {distance:.3f} m from the contact point), /tf at most "
             f"{own.tf_rate} Hz"
         )
+
+    def _set_tf_rate(self, rate: float) -> None:
+        """tf_rate set at run time: the /tf throttle takes the new rate from the next message."""
+        self.throttle = Throttle(rate)
+        self.get_logger().info(f"/tf at most {rate} Hz")
 
     def on_object_state(self, msg: ObjectState) -> None:
         self.bar_y = float(msg.y) if msg.valid and math.isfinite(msg.y) else None
