@@ -43,3 +43,36 @@ def test_the_tests_themselves_run_on_localhost():
     import os
 
     assert os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+
+
+def test_localhost_gets_the_loopback_profile_and_a_users_range_the_plain_one():
+    env = {}
+    ros_env.apply_ros_environment(env)
+    assert env["FASTRTPS_DEFAULT_PROFILES_FILE"] == str(ros_env.LOOPBACK_PROFILE)
+    env = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET"}
+    ros_env.apply_ros_environment(env)
+    assert env["FASTRTPS_DEFAULT_PROFILES_FILE"].endswith("fastdds_profile.xml")
+
+
+def test_a_users_fastdds_profile_is_the_only_one():
+    env = {"FASTDDS_DEFAULT_PROFILES_FILE": "mine.xml"}
+    ros_env.apply_ros_environment(env)
+    assert "FASTRTPS_DEFAULT_PROFILES_FILE" not in env
+    assert env["FASTDDS_DEFAULT_PROFILES_FILE"] == "mine.xml"
+
+
+def test_the_loopback_profile_whitelists_127_0_0_1_and_shm_only():
+    import xml.etree.ElementTree as ET
+
+    ns = {"p": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
+    root = ET.parse(ros_env.LOOPBACK_PROFILE).getroot()
+    kinds = {
+        d.find("p:transport_id", ns).text: d.find("p:type", ns).text
+        for d in root.iterfind(".//p:transport_descriptor", ns)
+    }
+    assert sorted(kinds.values()) == ["SHM", "UDPv4"]
+    white = [a.text for a in root.iterfind(".//p:interfaceWhiteList/p:address", ns)]
+    assert white == ["127.0.0.1"]
+    used = [t.text for t in root.iterfind(".//p:userTransports/p:transport_id", ns)]
+    assert sorted(used) == sorted(kinds)
+    assert root.find(".//p:useBuiltinTransports", ns).text == "false"
