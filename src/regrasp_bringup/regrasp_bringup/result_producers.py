@@ -459,3 +459,6 @@ register(
 )
 
 __all__ = ["REAL", "LABELS"]
+
+# The producers of real time (docs/real_time.md and docs/evaluation.md's rate table).
+from regrasp_bringup import result_producers_real_time  # noqa: E402, F401

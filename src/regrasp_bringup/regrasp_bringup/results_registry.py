@@ -32,7 +32,7 @@ from typing import Callable
 
 RESULTS_DIR = "results"
 # Files whose tables are generated (relative to the repository root).
-DOC_FILES = ("README.md", "docs/evaluation.md", "docs/bags.md")
+DOC_FILES = ("README.md", "docs/evaluation.md", "docs/bags.md", "docs/real_time.md")
 MARK_BEGIN = "<!-- results:{name} -->"
 MARK_END = "<!-- /results:{name} -->"
 
