@@ -2,6 +2,7 @@
 ratios against a plain rclpy publisher/subscriber pair measured in the same run.
 
     .venv/bin/python benchmarks/loop_timing.py [--config config/sim_paper.yaml] [--arm planar3]
+        [--rate 250] [--layouts per-node,composed] [--floor-only]
 
 1. Baseline: two processes, a publisher of a small message at the control rate and a subscriber,
    EventsExecutor each (as the graph's nodes in real time): CPU per message of each process, and
@@ -10,10 +11,11 @@ ratios against a plain rclpy publisher/subscriber pair measured in the same run.
    From these, the loop's floor: the cores that the control loop's own messages need at the rate
    (LOOP_MESSAGES, each a publish in one process and a delivery in another, plus the arm driver's
    tick), before any physics, rendering, tracking or recording.
-2. The graph in real time (`regrasp demo --real-time`'s way: one process per node on the system
-   clock, the simulator free-running at real-time factor 1), one regrasp of the config's task with
-   the recorder and the client in this process. CPU of each node's process over the regrasp (from
-   /proc), per control cycle; the latency chain from the bag (reporting.timing_summary).
+2. The graph in real time in each layout (`--layouts per-node,composed`, launcher.LAYOUTS):
+   `regrasp demo --real-time --layout L --control-rate R` of the config's task. Each process's
+   CPU per control period and its cores, idle (the bar held, no goal) and over the regrasp
+   (summary.json's `cpu`), against the baseline subscriber's CPU per message; the timing of the
+   run (reporting.timing_summary).
 
 Prints a table and, as its last line, a JSON object. Timing on a shared machine is noisy: the
 load average is printed beside the figures; compare ratios, not absolute numbers.
@@ -30,20 +32,14 @@ import tempfile
 import time
 from pathlib import Path
 
+from regrasp_bringup.cpu_budget import cpu_seconds
+
 REPO = Path(__file__).resolve().parents[1]
 TOPIC = "/loop_timing/baseline"
 # The messages of one control period that no real-time graph of this design can do without:
 # joint states -> arm controller, gripper state -> supervisor, acceleration -> arm controller,
 # normal force -> gripper driver, joint commands -> arm driver, jaw torques -> gripper.
 LOOP_MESSAGES = 6
-CLK_TCK = os.sysconf("SC_CLK_TCK")
-
-
-def cpu_seconds(pid: int | str = "self") -> float:
-    """utime + stime of a process (s), from /proc."""
-    with open(f"/proc/{pid}/stat", "rb") as f:
-        fields = f.read().rsplit(b")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / CLK_TCK
 
 
 def load() -> str:
@@ -152,59 +148,25 @@ def loop_floor_cores(base: dict, rate: float) -> float:
     return rate * per_period_us * 1e-6
 
 
-# --- the graph in real time ------------------------------------------------------------------
-def graph_run(config: str, arm: str | None) -> dict:
-    from regrasp_bringup.launcher import Launcher
-    from regrasp_bringup.reporting import series_from_bag, timing_summary
-    from regrasp_bringup.session import RECORDED_LOOP_TOPICS, RegraspSession
-    from regrasp_common.config import load_config
-
-    cfg = load_config(config)
-    period = 1.0 / cfg.loop.control_rate
-    tmp = Path(tempfile.mkdtemp(prefix="loop_timing_"))
-    launcher = Launcher(config, arm=arm, real_time=True, executor="events", log_dir=tmp / "logs")
-    launcher.start()
-    cpu = {}
-    try:
-        with RegraspSession(
-            config,
-            arm=arm,
-            executor="events",
-            record_dir=tmp / "bag",
-            real_time=True,
-            nodes=(),
-            wait_topics=RECORDED_LOOP_TOPICS,
-        ) as s:
-            s.reset(cfg.task.y0, timeout_s=120.0)
-            s.spin_sim(0.05, timeout_s=60.0)
-            s.wait_tracking()
-            before = {p.name: cpu_seconds(p.pid) for p in launcher.processes}
-            before["recorder+client"] = cpu_seconds()
-            wall0, t0 = time.monotonic(), s.sim_time()
-            rf = s.send_goal(cfg.task.yd)
-            s.spin_until(rf.done, 120.0)
-            wall, sim = time.monotonic() - wall0, s.sim_time() - t0
-            after = {p.name: cpu_seconds(p.pid) for p in launcher.processes}
-            after["recorder+client"] = cpu_seconds()
-            result = rf.result().result if rf.done() else None
-            s.spin_sim(0.2, timeout_s=30.0)
-        cycles = sim / period
-        cpu = {n: {"cpu_s": after[n] - before[n]} for n in before}
-        for v in cpu.values():
-            v["cpu_per_cycle_us"] = 1e6 * v["cpu_s"] / max(cycles, 1.0)
-            v["cores"] = v["cpu_s"] / wall if wall > 0 else None
-    finally:
-        launcher.stop()
-    timing = timing_summary(series_from_bag(tmp / "bag"), period)
-    timing["real_time_factor"] = sim / wall if wall > 0 else None
+# --- the graph in real time, per layout -------------------------------------------------------
+def graph_run(config: str, arm: str | None, layout: str, rate: float) -> dict:
+    """One `regrasp demo --real-time` of the config's task in `layout` at `rate`: its summary's
+    timing and each process's CPU (summary.json's cpu: idle with the bar held, and over the
+    regrasp)."""
+    out = Path(tempfile.mkdtemp(prefix=f"loop_timing_{layout}_"))
+    cmd = [sys.executable, "-m", "regrasp_bringup.cli", "demo", "--real-time", "--config", config]
+    cmd += ["--layout", layout, "--control-rate", f"{rate:g}", "--no-record", "--out", str(out)]
+    if arm:
+        cmd += ["--arm", arm]
+    subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=600)
+    s = json.loads((out / "summary.json").read_text())
     return {
-        "success": bool(result and result.success),
-        "reason": result.reason if result else "no result",
-        "sim_s": sim,
-        "wall_s": wall,
-        "cycles": cycles,
-        "nodes": cpu,
-        "timing": timing,
+        "layout": layout,
+        "success": bool(s.get("success")),
+        "reason": s.get("reason") or "",
+        "error_m": s.get("error_m"),
+        "timing": s.get("timing") or {},
+        "cpu": s.get("cpu") or {},
     }
 
 
@@ -220,7 +182,13 @@ def main() -> int:
         "--rate",
         type=float,
         default=None,
-        help="rate of the baseline and the floor, Hz (default: the config's loop.control_rate)",
+        help="the control rate of the baseline, the floor and the graph, Hz (default: real "
+        "time's, regrasp_bringup.rates.REAL_TIME_CONTROL_RATE_HZ)",
+    )
+    ap.add_argument(
+        "--layouts",
+        default="per-node,composed",
+        help="comma list of the layouts to run the graph in (launcher.LAYOUTS)",
     )
     ap.add_argument("--role", choices=("pub", "sub", "tick"), help=argparse.SUPPRESS)
     ap.add_argument("--seconds", type=float, default=3.0, help=argparse.SUPPRESS)
@@ -228,9 +196,9 @@ def main() -> int:
     if args.role:
         _role(args.role, args.rate or 1000.0, args.seconds)
         return 0
-    from regrasp_common.config import load_config
+    from regrasp_bringup.rates import REAL_TIME_CONTROL_RATE_HZ
 
-    rate = args.rate or load_config(args.config).loop.control_rate
+    rate = args.rate or REAL_TIME_CONTROL_RATE_HZ
     print(f"load average before: {load()}", flush=True)
     base = baseline(rate, args.baseline_s)
     print(
@@ -249,39 +217,42 @@ def main() -> int:
     if args.floor_only:
         print(json.dumps({"load": load(), "rate": rate, "baseline": base}, default=float))
         return 0
-    run = graph_run(args.config, args.arm)
+    from regrasp_bringup.launcher import LAYOUTS
+
     ref = base["sub_cpu_per_msg_us"]
-    print(
-        f"real-time regrasp: {'success' if run['success'] else 'FAILED: ' + run['reason']}, "
-        f"{run['sim_s']:.3f} s of sim time in {run['wall_s']:.3f} s of wall time (load {load()})"
-    )
-    print(f"{'node':<18}{'CPU/cycle us':>14}{'x baseline sub':>16}{'cores':>8}")
-    for name, v in run["nodes"].items():
-        v["ratio"] = v["cpu_per_cycle_us"] / ref if ref > 0 else None
-        print(f"{name:<18}{v['cpu_per_cycle_us']:>14.1f}{v['ratio']:>16.2f}{v['cores']:>8.2f}")
-    t = run["timing"]
-    chain = {}
-    for key, base_key in (
-        ("graph_latency_p50_ms", "hop_p50_ms"),
-        ("graph_latency_p99_ms", "hop_p99_ms"),
-        ("exposure_to_command_p99_ms", "hop_p99_ms"),
-    ):
-        v = t.get(key)
-        chain[key] = {"ms": v, "x_hop": (v / base[base_key]) if v and base[base_key] else None}
-        ratio = chain[key]["x_hop"]
+    runs = {}
+    for layout in args.layouts.split(","):
+        if layout not in LAYOUTS:
+            ap.error(f"--layouts: {layout!r} is not one of {', '.join(LAYOUTS)}")
+        run = runs[layout] = graph_run(args.config, args.arm, layout, rate)
+        t = run["timing"]
         print(
-            f"{key:<28} {'n/a' if v is None else f'{v:.3f} ms':>12}"
-            f"{'' if ratio is None else f'  = {ratio:.1f} x the baseline hop'}"
+            f"\n{layout} layout at {rate:g} Hz: "
+            f"{'success' if run['success'] else 'FAILED: ' + run['reason'][:120]} (load {load()})"
+        )
+        print(
+            f"{'process':<12}{'idle us/period':>16}{'x sub':>7}{'cores':>7}"
+            f"{'regrasp us/period':>19}{'x sub':>7}{'cores':>7}"
+        )
+        idle, busy = run["cpu"].get("idle", {}), run["cpu"].get("regrasp", {})
+        for proc in sorted(set(idle) | set(busy), key=lambda p: (p == "total", p)):
+            i, b = idle.get(proc, {}), busy.get(proc, {})
+
+            def cells(v):
+                us = v.get("cpu_per_period_us")
+                if us is None:
+                    return f"{'n/a':>16}{'':>7}{'':>7}"
+                return f"{us:>16.0f}{us / ref if ref else 0:>7.1f}{v['cores']:>7.2f}"
+
+            print(f"{proc:<12}{cells(i)}  {cells(b)}")
+        print(
+            f"the floor: {base['loop_floor_cores']:.2f} cores; real-time factor "
+            f"{t.get('real_time_factor')}, control period p50 {t.get('control_period_p50_ms')} "
+            f"ms p99 {t.get('control_period_p99_ms')} ms, missed {t.get('missed_periods')}, "
+            f"graph latency p99 {t.get('graph_latency_p99_ms')} ms"
         )
     print(
-        f"control period p50 {t['control_period_p50_ms']} ms p99 {t['control_period_p99_ms']} ms, "
-        f"missed {t['missed_periods']}, stale object states {t['stale_object_states']}, "
-        f"real-time factor {t['real_time_factor']:.3f}"
-    )
-    print(
-        json.dumps(
-            {"load": load(), "baseline": base, "graph": run, "latency_chain": chain}, default=float
-        )
+        json.dumps({"load": load(), "rate": rate, "baseline": base, "layouts": runs}, default=float)
     )
     return 0
 
