@@ -28,6 +28,8 @@ from __future__ import annotations
 
 import importlib
 import logging
+import math
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Mapping
@@ -202,6 +204,10 @@ def load_class(spec: NodeSpec):
     return getattr(importlib.import_module(spec.module), spec.cls)
 
 
+# Graph.serve checks for a stop this often (callbacks), and waits at most this long for one (s).
+SERVE_CHECK_EVERY = 25
+SERVE_IDLE_S = 0.02
+
 # The node whose /clock subscription feeds every sim-time clock of an in-process graph: the
 # simulator publishes /clock, so when it is gone the clock stops anyway.
 CLOCK_SOURCE = "sim"
@@ -254,6 +260,18 @@ class Graph:
         from regrasp_common.node_main import spin_until
 
         return spin_until(self.executor, predicate, timeout, context=self.context)
+
+    def serve(self, stopped: Callable[[], bool], seconds: float = math.inf) -> None:
+        """Spin until stopped() (checked every SERVE_CHECK_EVERY callbacks and at every idle
+        timeout), the context ends, or `seconds` of wall time pass: a process that only serves
+        its nodes (a composed loop, bringup). Cheaper per callback than spin_until, whose
+        predicate and context check run around every callback: at a few thousand callbacks a
+        second they cost a composed loop several percent of a core."""
+        end = time.monotonic() + seconds
+        ex, ctx = self.executor, self.context
+        while not stopped() and ctx.ok() and time.monotonic() < end:
+            for _ in range(SERVE_CHECK_EVERY):
+                ex.spin_once(timeout_sec=SERVE_IDLE_S)
 
     def spin_for(self, seconds: float) -> None:
         self.spin_until(lambda: False, seconds)

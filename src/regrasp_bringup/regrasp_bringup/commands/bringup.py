@@ -13,9 +13,9 @@ mode a node that exits stops the others too, and the exit status is 1 if any nod
 from __future__ import annotations
 
 import argparse
+import math
 import signal
 import sys
-import time
 
 from regrasp_common.config import ConfigError
 
@@ -131,6 +131,11 @@ def run(args) -> int:
     from regrasp_common.config import load_config
 
     load_config(args.config, sections=())
+    from regrasp_common.domains import hold_run_domain
+
+    # one regrasp run per ROS domain on this host (issue #28): a held one is exit 2 naming its
+    # holder; without ROS_DOMAIN_ID a free one is taken. The nodes inherit it.
+    domain_lock = hold_run_domain("regrasp bringup")  # noqa: F841
     from regrasp_bringup.rates import add_rate_overrides, run_rate
 
     overrides = parse_overrides(args.param)
@@ -227,11 +232,7 @@ def _run_in_process(args, overrides) -> int:
 
     old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        end = time.monotonic() + args.duration if args.duration else None
-        graph.spin_until(
-            lambda: stop["signal"] is not None or (end is not None and time.monotonic() >= end),
-            timeout=float("inf"),
-        )
+        graph.serve(lambda: stop["signal"] is not None, args.duration or math.inf)
     finally:
         for s, h in old.items():
             signal.signal(s, h)
