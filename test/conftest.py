@@ -21,6 +21,15 @@ _BASE_DOMAIN_ID = int(
 # (regrasp_testing.demo_pool takes the domain 50 on as well, so two workers use four distinct ones).
 _WORKER = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0")[2:] or 0)
 TEST_DOMAIN_ID = 1 + (_BASE_DOMAIN_ID - 1 + 25 * _WORKER) % 101
+# Held for the whole process (regrasp_common.domains, issue #28): a domain another regrasp run on
+# this host holds (a sweep, a demo, another pytest run) is skipped for the next free one.
+from regrasp_common.domains import try_hold  # noqa: E402
+
+for _k in range(101):
+    _DOMAIN_LOCK = try_hold(1 + (TEST_DOMAIN_ID - 1 + _k) % 101, "pytest")
+    if _DOMAIN_LOCK is not None:
+        TEST_DOMAIN_ID = _DOMAIN_LOCK.domain
+        break
 # The nodes keep a user's own discovery range; the tests never take one: loopback only.
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 ensure_ros_environment(TEST_DOMAIN_ID)

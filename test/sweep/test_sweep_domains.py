@@ -46,7 +46,7 @@ def test_another_process_does_not_get_a_held_domain(lock_dir):
 
 def test_all_domains_taken_is_a_clear_error(lock_dir):
     fds = [workers.claim_domain(0)[1] for _ in range(workers.SIM_MAX_WORKERS)]
-    with pytest.raises(RuntimeError, match="held by other sweep workers"):
+    with pytest.raises(RuntimeError, match="held by other regrasp runs"):
         workers.claim_domain(0)
     for fd in fds:
         os.close(fd)

@@ -306,6 +306,11 @@ def timing_line(timing: dict) -> str:
 
 def run(args) -> int:
     config, cfg, y0, yd = check_inputs(args)
+    from regrasp_common.domains import hold_run_domain
+
+    # one regrasp run per ROS domain on this host (issue #28): a held one is exit 2 naming its
+    # holder; without ROS_DOMAIN_ID a free one is taken. Held until this process ends.
+    domain_lock = hold_run_domain("regrasp demo")  # noqa: F841
     arm = args.arm or cfg.sim.arm
     out = Path(args.out)
     prepare_out_dir(out, "demo")

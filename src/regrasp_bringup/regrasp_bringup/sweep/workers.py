@@ -9,12 +9,9 @@ see each other, not even those of two sweeps at once on one host.
 
 from __future__ import annotations
 
-import fcntl
 import math
 import multiprocessing as mp
-import os
 import sys
-import tempfile
 import time
 from dataclasses import dataclass, field
 
@@ -28,7 +25,6 @@ CONTROLLERS = VARIANTS  # every controller variant (regrasp_common.variants)
 # above Linux's ephemeral port range (32768-60999) and below 65536.
 SIM_DOMAIN_BASE = 215
 SIM_MAX_WORKERS = 18  # domain ids stay <= 232
-DOMAIN_LOCK = "regrasp-sweep-domain-{domain}.lock"  # in the temporary directory
 # Wall time one simulated regrasp may take before it counts as failed (s).
 SIM_RUN_TIMEOUT_S = 180.0
 
@@ -358,22 +354,20 @@ def run_sim_draw(job: Job, draw: Draw) -> list[dict]:
 
 
 def claim_domain(start: int = 0) -> tuple[int, int]:
-    """A ROS domain no other sweep worker on this host holds: (domain id, the open lock file's fd,
-    held until the process ends or closes it). Tries SIM_DOMAIN_BASE + start first, then the
-    others; RuntimeError when all SIM_MAX_WORKERS are taken."""
+    """A ROS domain no other regrasp run on this host holds (regrasp_common.domains: the lock file
+    every run takes): (domain id, the open lock file's fd, held until the process ends or closes
+    it). Tries SIM_DOMAIN_BASE + start first, then the others; RuntimeError when all
+    SIM_MAX_WORKERS are taken."""
+    from regrasp_common.domains import try_hold
+
     for k in range(SIM_MAX_WORKERS):
         domain = SIM_DOMAIN_BASE + (start + k) % SIM_MAX_WORKERS
-        path = os.path.join(tempfile.gettempdir(), DOMAIN_LOCK.format(domain=domain))
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o600)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            os.close(fd)
-            continue
-        return domain, fd
+        lock = try_hold(domain, "regrasp sweep worker", reentrant=False)
+        if lock is not None:
+            return domain, lock.fd
     raise RuntimeError(
         f"all {SIM_MAX_WORKERS} ROS domains of simulated sweeps ({SIM_DOMAIN_BASE}.."
-        f"{SIM_DOMAIN_BASE + SIM_MAX_WORKERS - 1}) are held by other sweep workers on this host"
+        f"{SIM_DOMAIN_BASE + SIM_MAX_WORKERS - 1}) are held by other regrasp runs on this host"
     )
 
 
