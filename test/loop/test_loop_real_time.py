@@ -1,6 +1,7 @@
-"""Real time end to end: `regrasp demo --real-time` (every node in its own process on the system
-clock, the simulator free-running at real-time factor 1), once on the host as it is and once with
-both cores loaded by busy processes.
+"""Real time end to end: `regrasp demo --real-time` (the default layout: the loop's nodes and the
+recorder composed in one process, the tracker in its own, on the system clock at the real-time
+control rate, the simulator free-running at real-time factor 1), once on the host as it is and
+once with both cores loaded by busy processes.
 
 Timing is never a pass/fail criterion here (the host is shared): a run must end either in a
 regrasp within tolerance or in the safe hold with the reason named, and never with the bar dropped;
@@ -78,10 +79,20 @@ def test_real_time_regrasp_end_to_end(tmp_path):
     code, s = _demo(tmp_path / "out")
     _check_outcome(code, s)
     assert (tmp_path / "out" / "plots" / "timing.png").is_file()
-    from regrasp_bringup.graph import NODE_NAMES
+    from regrasp_bringup.launcher import DEFAULT_REAL_TIME_LAYOUT, LOOP_PROCESS
+    from regrasp_bringup.rates import REAL_TIME_CONTROL_RATE_HZ
 
+    assert s["layout"] == DEFAULT_REAL_TIME_LAYOUT == "composed"
+    assert s["control_rate_hz"] == REAL_TIME_CONTROL_RATE_HZ
     logs = sorted(p.name for p in (tmp_path / "out" / "logs").iterdir())
-    assert logs == sorted(f"{n}.log" for n in NODE_NAMES)
+    assert logs == sorted([f"{LOOP_PROCESS}.log", "tracker.log"])
+    # each process's CPU, idle and over the regrasp, was measured
+    for window in ("idle", "regrasp"):
+        cpu = s["cpu"][window]
+        assert {LOOP_PROCESS, "tracker", "demo", "total"} <= set(cpu), cpu
+        assert cpu[LOOP_PROCESS]["cores"] > 0.0 and cpu[LOOP_PROCESS]["cpu_per_period_us"] > 0.0
+    # the recorder, composed with the loop's nodes, kept the supervisor's steps for the report
+    assert s["timing"]["control_steps"] > 0
 
 
 def test_a_host_that_cannot_keep_up_ends_in_the_safe_hold(tmp_path):
