@@ -33,10 +33,11 @@ try:  # rosbags reads sqlite3 bags through apsw when it is installed (it is, wit
 except ImportError:  # pragma: no cover
     _ApswError = sqlite3.DatabaseError
 
-try:  # rosbags decompresses zstd MCAP chunks with the stdlib's zstd (3.14) or its backport
-    from compression.zstd import ZstdError as _ZstdError  # type: ignore[import-not-found]
-except ImportError:
-    from backports.zstd import ZstdError as _ZstdError
+# The zstd module rosbags decompresses MCAP chunks with (the stdlib's on 3.14, else its backport):
+# a damaged compressed chunk raises its ZstdError.
+from rosbags.rosbag2.storage_mcap import zstd as _rosbags_zstd  # noqa: E402
+
+_ZstdError = _rosbags_zstd.ZstdError
 
 # Errors that a cut or damaged storage file raises inside rosbags, mcap parsing or sqlite.
 # apsw's errors (apsw.CorruptError ...) are not sqlite3's: found by the bag property test.
