@@ -48,6 +48,10 @@ ISO=("$PY" -I -S "$WS/install_space_python.py" "$WS/ws/install" "$VENV" "$REPO:$
 fail=0
 # Every module of every Python package of src/ is in the install space and imports from it.
 "${ISO[@]}" import "$REPO/src" || fail=1
+# The robot model as installed: URDFs and /robot_description are the installed xacro expanded.
+cp "$REPO/tools/check_installed_model.py" "$WS/check_installed_model.py"
+"${ISO[@]}" run "$WS/check_installed_model.py" "$WS/ws/install" \
+  "$WS/ws/install/share/regrasp_bringup/config/sim_paper.yaml" || fail=1
 n=0
 for exe in "$WS"/ws/install/lib/regrasp_*/*; do
   pkg=$(basename "$(dirname "$exe")"); name=$(basename "$exe")
@@ -86,7 +90,9 @@ for exe in "$WS"/ws/install/lib/regrasp_*/*; do
 done
 [ $n -gt 0 ] || { echo "colcon-check: no executable was installed" >&2; exit 1; }
 for want in share/regrasp_bringup/config/sim_paper.yaml share/regrasp_description/urdf/planar3_gripper.urdf \
-            share/regrasp_description/meshes/kuka_iiwa/meshes/link_0.stl; do
+            share/regrasp_description/urdf/iiwa_gripper.urdf share/regrasp_description/urdf/gripper.xacro \
+            share/regrasp_description/meshes/iiwa/link_0.stl \
+            share/regrasp_description/config/gripper_controllers.yaml; do
   [ -e "$WS/ws/install/$want" ] || { echo "colcon-check: FAIL: install/$want is missing" >&2; fail=1; }
 done
 [ $fail -eq 0 ] && echo "colcon-check: $n executables of $(ls "$WS/ws/install/share" | grep -c regrasp_) packages: all ok"

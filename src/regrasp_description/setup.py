@@ -12,31 +12,25 @@ from setuptools import find_packages, setup
 package_name = "regrasp_description"
 
 
-def _iiwa_meshes():
-    """pybullet_data's KUKA iiwa meshes, installed where the robot model's package:// URIs point
-    (share/regrasp_description/meshes/kuka_iiwa/meshes/); none when pybullet is not installed."""
-    try:
-        import pybullet_data
-    except ImportError:
-        return []
-    src = os.path.join(pybullet_data.getDataPath(), "kuka_iiwa", "meshes")
-    here = os.path.dirname(os.path.abspath(__file__))
-    # colcon wants data files relative to the package
-    files = sorted(os.path.relpath(f, here) for f in glob.glob(os.path.join(src, "*")))
-    return [("share/" + package_name + "/meshes/kuka_iiwa/meshes", files)] if files else []
+def _files(folder: str) -> list[str]:
+    """The files of regrasp_description/<folder> (relative to this file, as colcon wants)."""
+    return sorted(p for p in glob.glob(f"{package_name}/{folder}/*") if os.path.isfile(p))
 
 
 setup(
     name=package_name,
     version="0.1.0",
     packages=find_packages(exclude=["test"]),
-    package_data={package_name: ["urdf/*.urdf"]},
+    # the xacro files, the URDFs expanded from them and the meshes: in the module (the simulator
+    # and pinocchio find them beside it) and in share/ (package:// URIs, xacro for ROS tools)
+    package_data={package_name: ["urdf/*.urdf", "urdf/*.xacro", "meshes/iiwa/*", "config/*.yaml"]},
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
-        ("share/" + package_name + "/urdf", glob.glob("regrasp_description/urdf/*.urdf")),
-    ]
-    + _iiwa_meshes(),
+        ("share/" + package_name + "/urdf", _files("urdf")),
+        ("share/" + package_name + "/meshes/iiwa", _files("meshes/iiwa")),
+        ("share/" + package_name + "/config", _files("config")),
+    ],
     install_requires=["setuptools"],
     zip_safe=True,
     license="Apache-2.0",

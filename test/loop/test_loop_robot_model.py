@@ -24,8 +24,8 @@ def _world_pose(tree: KinematicTree, positions: dict, frame: str):
     return frame, xyz, q
 
 
-# The iiwa's URDF is built on pybullet_data's (marker sim: no pybullet for Python 3.12 here).
-@pytest.mark.parametrize("arm", ["planar3", pytest.param("iiwa", marks=pytest.mark.sim)])
+# Both models come from this package's xacro files and meshes (no pybullet needed).
+@pytest.mark.parametrize("arm", ["planar3", "iiwa"])
 def test_the_tf_tree_puts_the_contact_point_where_the_arm_model_does(arm):
     tree = KinematicTree.from_urdf(robot_description(arm, camera_distance=0.9))
     pos = dict(zip(ARM_JOINTS[arm], START_POSE[arm], strict=True))
@@ -55,8 +55,15 @@ def test_the_camera_optical_frame_looks_at_the_contact_point_z_forward():
     assert rotate(q, np.array([0, 1.0, 0])) == pytest.approx([0, 0, -1], abs=1e-5)
 
 
-@pytest.mark.sim
-def test_iiwa_meshes_are_package_uris():
+def test_iiwa_meshes_are_package_uris_of_files_the_package_has():
+    import re
+
+    from regrasp_description.urdf_gen import MESH_DIR
+
     text = robot_description("iiwa", camera_distance=0.9)
-    assert "package://regrasp_description/meshes/kuka_iiwa/meshes/link_0" in text
-    assert 'filename="/' not in text
+    uris = re.findall(r'filename="([^"]+)"', text)
+    assert len(uris) == 16 and 'filename="/' not in text  # a visual and a collision per link
+    prefix = "package://regrasp_description/meshes/"
+    assert all(u.startswith(prefix) for u in uris), uris
+    for u in uris:
+        assert (MESH_DIR / u[len(prefix) :]).is_file(), u

@@ -18,7 +18,7 @@ from regrasp_description import (
     JawGeometry,
     urdf_path,
 )
-from regrasp_description.urdf_gen import planar3_urdf
+from regrasp_description.urdf_gen import build_urdf
 
 GRIPPER_SPEED = 3.0  # m/s the gripper must reach along the vertical path
 
@@ -45,8 +45,9 @@ def _ik(model, data, fid, target, q, idx):
     return q, np.linalg.norm(err)
 
 
-def test_committed_planar_urdf_is_the_generated_one():
-    assert urdf_path("planar3").read_text() == planar3_urdf()
+@pytest.mark.parametrize("arm", ARMS)
+def test_the_simulators_urdf_is_the_committed_xacro_expansion(arm):
+    assert urdf_path(arm).read_text() == build_urdf(arm)
 
 
 @pytest.mark.parametrize("arm", ARMS)

@@ -4,7 +4,8 @@
     model = pinocchio.buildModelFromUrdf(str(urdf_path("planar3")))
 
 Arms: "planar3" (3-DOF shoulder/elbow/wrist-pitch arm in the world x-z plane, the paper's
-Section 5) and "iiwa" (pybullet_data's KUKA LBR iiwa 7R on a 0.6 m pedestal, Section 6.1). Both end
+Section 5) and "iiwa" (the KUKA LBR iiwa 7R of pybullet_data on a 0.6 m pedestal, Section 6.1),
+each from the xacro macros of urdf/ (urdf_gen), its URDF committed beside them. Both end
 in the same two-jaw gripper; its frame `gripper_contact` (TIP_FRAME) is the midpoint between the
 pads, x the approach axis, y the jaws' closing axis, z up at the start pose. At START_POSE the
 gripper's contact point is at START_CONTACT[arm] (world frame) with the identity orientation, and
@@ -24,8 +25,10 @@ from regrasp_description.urdf_gen import (
     IIWA_JOINTS,
     JAW_JOINTS,
     JAW_LINKS,
+    MESH_DIR,
     PLANAR3_JOINTS,
     TIP_FRAME,
+    URDF_DIR,
     WRIST_LINK,
     JawGeometry,
     build_urdf,
@@ -48,7 +51,8 @@ START_CONTACT: dict[str, tuple[float, float, float]] = {
 VERTICAL_TRAVEL = 0.8  # m above START_CONTACT reachable at constant x and pitch
 
 _PACKAGE_DIR = Path(__file__).resolve().parent
-_COMMITTED = {"planar3": _PACKAGE_DIR / "urdf" / "planar3_gripper.urdf"}
+# The xacro files expanded with the default gripper (python -m regrasp_description.urdf_gen).
+_COMMITTED = {arm: URDF_DIR / f"{arm}_gripper.urdf" for arm in ARM_JOINTS}
 
 __all__ = [
     "ARMS",
@@ -101,9 +105,12 @@ def _write_if_changed(path: Path, text: str) -> Path:
 
 
 def urdf_path(arm: str, jaw: JawGeometry = DEFAULT_JAW) -> Path:
-    """The URDF file of `arm` with the gripper (generated at first use where needed)."""
+    """The URDF file of `arm` with the gripper: the committed one for the default gripper, else
+    the xacro files expanded for `jaw` at first use (meshes by absolute path: the file lies
+    elsewhere)."""
     check_arm(arm)
-    if arm in _COMMITTED and jaw == DEFAULT_JAW:
+    if jaw == DEFAULT_JAW:
         return _COMMITTED[arm]
-    suffix = "" if jaw == DEFAULT_JAW else f"_{abs(hash(jaw)) & 0xFFFFFFFF:08x}"
-    return _write_if_changed(_generated_dir() / f"{arm}_gripper{suffix}.urdf", build_urdf(arm, jaw))
+    suffix = f"_{abs(hash(jaw)) & 0xFFFFFFFF:08x}"
+    text = build_urdf(arm, jaw, mesh_uri=f"{MESH_DIR}/")
+    return _write_if_changed(_generated_dir() / f"{arm}_gripper{suffix}.urdf", text)
