@@ -116,7 +116,7 @@ def test_kill_ends_in_a_hold(matrix, node, phase):
                 # A known loss, not a hold: no write reaches the servos over a dead bus, so they
                 # keep their last goal current (with their bus watchdog armed they turn torque
                 # off), and in free flight that is the release force f_min, which cannot hold the
-                # landing bar: it drops (about -388 mm). The MX-106 has no safe current of its own
+                # landing bar: it drops (-265 to -388 mm). The MX-106 has no safe current of its own
                 # on host loss (docs/faults.md, "A bus that dies in free flight"). Strict: a pass
                 # means the loss is gone and this mark and the docs must change.
                 pytest.mark.xfail(

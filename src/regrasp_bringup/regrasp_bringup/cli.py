@@ -11,6 +11,7 @@ import importlib
 import sys
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_INTERRUPTED = 130  # Ctrl-C (SIGINT), as a shell reports it
 # A bad-input message is one line of at most this many characters (issue #28: a message that
 # embedded an expanded YAML alias bomb ran to gigabytes).
 MAX_MESSAGE_CHARS = 1000
@@ -55,6 +56,19 @@ class _Parser(argparse.ArgumentParser):
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The command; Ctrl-C at any moment of it is exit 130 without a traceback (issue #28)."""
+    import os
+    import signal
+
+    if os.environ.get("REGRASP_LAUNCH_ID"):  # a launcher's child starts with SIGINT ignored
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:
+        return EXIT_INTERRUPTED
+
+
+def _main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "run":  # pass --ros-args through untouched
         from regrasp_bringup.commands import run as run_cmd
@@ -79,9 +93,10 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         print(one_line(f"regrasp {args.command}: bad input: {exc}"), file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        return 130
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except KeyboardInterrupt:  # between main's return and the exit
+        sys.exit(EXIT_INTERRUPTED)

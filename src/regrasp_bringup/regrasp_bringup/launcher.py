@@ -72,6 +72,10 @@ _PR_SET_PDEATHSIG = 1
 
 def _die_with_parent() -> None:  # runs in the child between fork and exec
     os.setpgid(0, 0)
+    # Ctrl-C in the first moments (issue #28): the child starts with SIGINT ignored, so a stop
+    # during its imports cannot end in a KeyboardInterrupt traceback; `regrasp` (cli.main) takes
+    # SIGINT back as its first act, and a child still starting is ended by stop()'s SIGTERM.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
     except OSError:

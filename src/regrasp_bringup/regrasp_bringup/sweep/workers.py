@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import multiprocessing as mp
+import signal
 import sys
 import time
 from dataclasses import dataclass, field
@@ -519,9 +520,17 @@ def run_draws(
             ids = ctx.Queue()
             for k in range(workers):
                 ids.put(k)
-            with ctx.Pool(
-                workers, initializer=_init_worker, initargs=(ids,), maxtasksperchild=None
-            ) as pool:
+            # Ctrl-C (issue #28): the workers start with SIGINT ignored (the disposition survives
+            # their exec), so only this process takes it: KeyboardInterrupt here, the pool's
+            # exit terminates them, no traceback from each.
+            old_int = signal.signal(signal.SIGINT, signal.SIG_IGN)
+            try:
+                pool = ctx.Pool(
+                    workers, initializer=_init_worker, initargs=(ids,), maxtasksperchild=None
+                )
+            finally:
+                signal.signal(signal.SIGINT, old_int)
+            with pool:
                 for rows in pool.imap_unordered(_run_one, items, chunksize=1):
                     take(rows)
     finally:
