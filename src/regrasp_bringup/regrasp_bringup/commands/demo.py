@@ -319,6 +319,11 @@ def run(args) -> int:
         if not args.no_record
         else Path(tempfile.mkdtemp(prefix="regrasp_demo_")) / "bag"
     )
+    if args.no_record:
+        import atexit
+
+        # the temporary bag goes however the run ends (issue #28: a crash after the run left it)
+        atexit.register(shutil.rmtree, bag_dir.parent, True)
 
     from regrasp_bringup.frames import write_frame_strip
     from regrasp_bringup.reporting import write_report
