@@ -802,20 +802,32 @@ class Scene:
         )
 
     # -- camera -------------------------------------------------------------------------------
-    def marker_pixels(self) -> MarkerPixels:
-        pc, orn = self._contact_pose()
-        R = np.reshape(pb.getMatrixFromQuaternion(orn), (3, 3))
+    def marker_pixels(self, contact=None) -> MarkerPixels:
+        """Where the bar's end markers and the contact point are in the image (`contact`: the
+        contact frame's (position, orientation) when the caller has it). Plain floats: numpy's
+        overhead on 3-vectors is most of this at every exposure."""
+        pc, orn = contact if contact is not None else self._contact_pose()
+        r = pb.getMatrixFromQuaternion(orn)  # row-major R: world from gripper_contact
         pos, born = pb.getBasePositionAndOrientation(self.h.bar, physicsClientId=self._cid)
-        axis = np.reshape(pb.getMatrixFromQuaternion(born), (3, 3))[:, 2]
-        half = axis * self.bar_cfg.length / 2.0
+        b = pb.getMatrixFromQuaternion(born)
+        h = self.bar_cfg.length / 2.0
+        ax, ay, az = b[2] * h, b[5] * h, b[8] * h  # the bar's z axis, half its length
+        cam = self.cam
+        fx, fy, cx, cy, dist = cam.fx, cam.fy, cam.cx, cam.cy, cam.distance
 
-        def px(p_world):
-            return self.cam.project(R.T @ (np.asarray(p_world) - pc))
+        def px(wx: float, wy: float, wz: float) -> np.ndarray:
+            dx, dy, dz = wx - pc[0], wy - pc[1], wz - pc[2]
+            # R^T d: the point in the gripper_contact frame
+            x = r[0] * dx + r[3] * dy + r[6] * dz
+            y = r[1] * dx + r[4] * dy + r[7] * dz
+            z = r[2] * dx + r[5] * dy + r[8] * dz
+            depth = dist - x
+            return np.array([cx + fx * y / depth, cy - fy * z / depth])
 
         return MarkerPixels(
-            top=px(np.array(pos) + half),
-            bottom=px(np.array(pos) - half),
-            contact=self.cam.project([self.jaw.pad_depth / 2.0, 0.0, 0.0]),
+            top=px(pos[0] + ax, pos[1] + ay, pos[2] + az),
+            bottom=px(pos[0] - ax, pos[1] - ay, pos[2] - az),
+            contact=cam.project([self.jaw.pad_depth / 2.0, 0.0, 0.0]),
         )
 
     def _content_columns(self, markers: MarkerPixels) -> tuple[int, int]:
@@ -839,9 +851,9 @@ class Scene:
         these instead, (0, width) the whole image), pixel for pixel as in the whole image: the
         renderer's cost goes with the pixels, and the bar takes a narrow strip of them."""
         c = self._cid
-        markers = self.marker_pixels()
-        c0, c1 = columns if columns is not None else self._content_columns(markers)
         pc, orn = self._contact_pose()
+        markers = self.marker_pixels((pc, orn))
+        c0, c1 = columns if columns is not None else self._content_columns(markers)
         R = np.reshape(pb.getMatrixFromQuaternion(orn), (3, 3))
         eye = pc + R[:, 0] * self.cam.distance
         view = pb.computeViewMatrix(eye.tolist(), pc.tolist(), R[:, 2].tolist(), physicsClientId=c)
