@@ -228,6 +228,8 @@ def test_sweep_bounds(tmp_path, capsys, extra, named):
         (["bringup", "--duration", "1e12"], "--duration"),
         (["bringup", "--grace", "-1"], "--grace"),
         (["demo", "--seed", str(10**30)], "sim.seed"),
+        (["replay", "no_bag", "--rate", "1e9"], "--rate"),
+        (["replay", "no_bag", "--wait-subscribers", "1e9"], "--wait-subscribers"),
     ],
 )
 def test_duration_bounds(tmp_path, capsys, argv, named):

@@ -27,6 +27,9 @@ NODE_NAME = "replay"
 PUBLISH_DEPTH = 100  # reliable publishers: a slow reader gets time to take bursts
 TICK_S = 0.001  # how often the timer looks for due messages (steady clock)
 CLOCK_PERIOD_S = 0.01  # generated /clock at least this often (bag time), between messages
+# Bounds of the arguments (issue #28): a thousand times real time, an hour's wait.
+MAX_RATE = 1000.0
+MAX_WAIT_S = 3600.0
 
 
 class ReplayNode(Node):
@@ -185,8 +188,13 @@ def run(args) -> int:
     import rclpy
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
-    if not (args.rate > 0):
-        raise BagError(f"replay of '{args.bag}': --rate {args.rate} must be positive")
+    if not (0 < args.rate <= MAX_RATE):
+        raise BagError(f"replay of '{args.bag}': --rate {args.rate} must be in (0, {MAX_RATE:g}]")
+    if not (0 <= args.wait_subscribers <= MAX_WAIT_S):
+        raise BagError(
+            f"replay of '{args.bag}': --wait-subscribers {args.wait_subscribers} must be in "
+            f"[0, {MAX_WAIT_S:g}] s"
+        )
     from regrasp_bringup.bags.reader import check_readable
 
     check_readable(args.bag)  # damage anywhere: exit 2 before anything is published
