@@ -129,8 +129,8 @@ def test_bad_storage_and_existing_bag_are_refused(ros_context, tmp_path):
 
 
 def test_a_namespaced_recorder_keeps_to_its_robot(ros_context, tmp_path):
-    """Recording the whole graph in /robot1 takes /robot1's topics and /clock, not those of
-    another robot or a tool on the same domain."""
+    """Recording the whole graph in /robot1 takes /robot1's topics, /clock and /diagnostics, not
+    those of another robot or a tool on the same domain."""
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from regrasp_testing.bags_graph import spin_until
@@ -157,13 +157,15 @@ def test_a_namespaced_recorder_keeps_to_its_robot(ros_context, tmp_path):
             ex,
             lambda: (
                 everything <= {n for n, _ in rec.get_topic_names_and_types()}
-                and {"/robot1/status_text", "/clock"} <= set(rec.recorded_topics())
+                and {"/robot1/status_text", "/clock", "/diagnostics"} <= set(rec.recorded_topics())
             ),
         ), rec.recorded_topics()
         rec._discover()  # a discovery round with every topic known
         got = set(rec.recorded_topics())
         assert not got & {"/robot2/status_text", "/status_text"}, (got, pubs)
-        assert all(t.startswith("/robot1/") or t in ("/clock", "/rosout") for t in got), got
+        # /diagnostics is the host's one topic (the recorder's own statuses are on it)
+        shared = ("/clock", "/rosout", "/diagnostics")
+        assert all(t.startswith("/robot1/") or t in shared for t in got), got
     finally:
         for n in (rec, mine, other):
             ex.remove_node(n)

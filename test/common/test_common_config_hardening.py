@@ -73,7 +73,7 @@ def _one_line_exit_2(capsys, argv, *named, tmp_path=None):
     return lines[0]
 
 
-# --- huge integers ---------------------------------------------------------------------------------
+# --- huge integers ---
 def test_an_integer_of_401_digits_names_the_key(tmp_path):
     p = _variant(tmp_path, "length: 0.4", "length: 1" + "0" * 400)
     with pytest.raises(ConfigError, match=r"bar\.length .*401 digits") as e:
@@ -110,7 +110,7 @@ def test_an_int_key_out_of_int64(tmp_path):
         with_overrides(load_config(PAPER, sections=("sim",)), {"sim.seed": 2**70})
 
 
-# --- binary files ----------------------------------------------------------------------------------
+# --- binary files ---
 @pytest.mark.parametrize("command", ["model", "sweep", "demo", "bringup"])
 def test_random_bytes_as_the_config(tmp_path, capsys, command):
     p = tmp_path / "random.yaml"
@@ -136,7 +136,7 @@ def test_a_nul_byte_and_a_huge_file(tmp_path):
         read_yaml_mapping(tmp_path)
 
 
-# --- anchor bombs ----------------------------------------------------------------------------------
+# --- anchor bombs ---
 @pytest.mark.parametrize("command", ["model", "sweep", "demo", "bringup"])
 def test_an_anchor_bomb_as_bar_mass(tmp_path, capsys, command):
     p = _bomb_config(tmp_path)
@@ -191,7 +191,7 @@ def test_show_is_bounded():
     assert len(show("x" * 10**6)) <= SHOW_CHARS
 
 
-# --- bringup, multi-process ------------------------------------------------------------------------
+# --- bringup, multi-process ---
 def test_bringup_refuses_a_misspelled_key_before_any_node_starts(tmp_path, capsys, monkeypatch):
     from regrasp_bringup import launcher
 
@@ -203,7 +203,7 @@ def test_bringup_refuses_a_misspelled_key_before_any_node_starts(tmp_path, capsy
     _one_line_exit_2(capsys, ["bringup", "--config", str(p), "--duration", "1"], "bar.lenght")
 
 
-# --- bounds of the arguments -----------------------------------------------------------------------
+# --- bounds of the arguments ---
 @pytest.mark.parametrize(
     "extra, named",
     [

@@ -3,9 +3,9 @@ applied (the supervisor too), and a run out of wall time counts as a timeout."""
 
 import os
 
-from regrasp_bringup.commands.sweep import write_effective_config
+from regrasp_bringup.commands.sweep import typed_overrides, write_effective_config
 from regrasp_bringup.sweep.workers import failure_reason
-from regrasp_common.config import load_config, read_yaml
+from regrasp_common.config import load_config, read_yaml, with_overrides
 
 CONFIG_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config")
 
@@ -24,6 +24,18 @@ def test_effective_config_carries_the_overrides_for_every_node(tmp_path):
     assert (
         raw["realism"] == read_yaml(os.path.join(CONFIG_DIR, "manipulator_h_real.yaml"))["realism"]
     )
+
+
+def test_an_integer_for_a_float_key_reaches_the_nodes_as_a_float(tmp_path):
+    """`--set loop.control_rate=250` (YAML reads an int): every simulated draw failed with rclpy's
+    'expecting type DOUBLE' before the overrides went through the validated config."""
+    src = os.path.join(CONFIG_DIR, "manipulator_h_real.yaml")
+    raw = {"loop.control_rate": 250, "sim.control_period": 0.004}
+    typed = typed_overrides(with_overrides(load_config(src), raw), raw)
+    assert typed == {"loop.control_rate": 250.0, "sim.control_period": 0.004}
+    assert type(typed["loop.control_rate"]) is float
+    write_effective_config(src, typed, tmp_path / "config.yaml")
+    assert type(read_yaml(tmp_path / "config.yaml")["loop"]["control_rate"]) is float
 
 
 def test_a_timeout_is_a_timeout():

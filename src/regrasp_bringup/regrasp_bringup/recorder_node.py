@@ -40,6 +40,7 @@ from regrasp_common.errors import ConfigError
 from regrasp_common.node_main import run_node
 from regrasp_common.params import declare_parameters
 from regrasp_common.spec import section_from_mapping, section_to_mapping, spec
+from regrasp_common.topics import DIAGNOSTICS
 
 NODE_NAME = "recorder"
 # Depth of each recording subscription: room for bursts while the executor writes (an image is
@@ -73,8 +74,9 @@ def message_class(type_name: str):
         ) from exc
 
 
-# Topics outside any namespace that a namespaced robot's bag still takes.
-GLOBAL_TOPICS = frozenset({"/clock", "/rosout"})
+# Topics outside any namespace that a namespaced robot's bag still takes: /diagnostics is one
+# topic for every robot of the host (the status names say whose: regrasp_common.diagnostics).
+GLOBAL_TOPICS = frozenset({"/clock", "/rosout", DIAGNOSTICS})
 
 
 def is_hidden(topic: str) -> bool:
@@ -112,7 +114,7 @@ class RecorderParameters:
     # No default: unset means every topic of the graph (rclpy cannot type an empty list).
     topics: list[str] | None = spec(
         "topics to record, 'name' or 'name:pkg/msg/Type'; unset: every topic of the graph "
-        "(of a namespaced recorder: those under its namespace, /clock and /rosout)",
+        "(of a namespaced recorder: those under its namespace, /clock, /rosout and /diagnostics)",
         default=None,
     )
     exclude: list[str] = spec(

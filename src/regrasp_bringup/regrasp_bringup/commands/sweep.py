@@ -153,6 +153,18 @@ def _positive(name, v, allow_zero=False, hi=None):
         )
 
 
+def typed_overrides(cfg, overrides: dict) -> dict:
+    """Each `section.key` override as the validated config `cfg` holds it, as plain YAML data
+    (`--set loop.control_rate=250` is 250.0: a node's DOUBLE parameter refuses an INTEGER)."""
+    from regrasp_common.spec import section_to_mapping
+
+    out = {}
+    for dotted in overrides:
+        section, _, key = dotted.partition(".")
+        out[dotted] = section_to_mapping(getattr(cfg, section))[key]
+    return out
+
+
 def write_effective_config(src, overrides: dict, dst) -> None:
     """The params file `src` with `section.key` overrides applied, written to `dst`."""
     import yaml
@@ -222,6 +234,9 @@ def run(args) -> int:
     # The controller knows its camera's rate (the discrete-time cLQR is designed for it).
     overrides["loop.object_state_rate"] = rate
     cfg = with_overrides(cfg, overrides)
+    # Each value as the config took it (250 for a float key is 250.0): the nodes' parameters are
+    # typed, and an INTEGER for a DOUBLE parameter is refused by rclpy.
+    overrides = typed_overrides(cfg, overrides)
     noise = (
         args.noise_y
         if args.noise_y is not None
