@@ -38,7 +38,7 @@ REPO = Path(__file__).resolve().parents[1]
 TOPIC = "/loop_timing/baseline"
 # The messages of one control period that no real-time graph of this design can do without:
 # joint states -> arm controller, gripper state -> supervisor, acceleration -> arm controller,
-# normal force -> gripper driver, joint commands -> arm driver, jaw torques -> gripper.
+# normal force -> gripper driver, joint commands -> arm driver, jaw efforts -> gripper.
 LOOP_MESSAGES = 6
 
 

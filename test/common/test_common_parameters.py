@@ -9,7 +9,15 @@ import pytest
 from rclpy.parameter import Parameter
 
 from regrasp_common.errors import ConfigError
-from regrasp_common.jaws import jaw_torque, least_safe_force, normal_force_of, pad_force
+from regrasp_common.jaws import (
+    jaw_force,
+    jaw_torque,
+    least_safe_force,
+    normal_force_of,
+    normal_force_of_pad,
+    pad_force,
+    pad_torque,
+)
 from regrasp_common.spec import spec
 
 
@@ -103,6 +111,12 @@ def test_the_jaws_force_model_is_one_relation():
     assert normal_force_of(tau, lever) == pytest.approx(4.0)
     assert 2.0 * pad_force(tau, lever) == pytest.approx(4.0)
     assert normal_force_of(8.4, lever) == pytest.approx(336.0)  # the largest f_N at 8.4 N m
+    # the jaw joints' effort (N, what gripper_controller/commands carries): f_N / 2 per pad
+    assert jaw_force(4.0) == pytest.approx(2.0) and normal_force_of_pad(2.0) == pytest.approx(4.0)
+    assert pad_torque(jaw_force(4.0), lever) == pytest.approx(tau)
+    assert pad_force(pad_torque(7.0, 0.04), 0.04) == pytest.approx(7.0)
+    with pytest.raises(ValueError, match="lever_arm"):
+        pad_torque(1.0, 0.0)
 
 
 def test_the_least_safe_force_is_at_least_the_catch_force():

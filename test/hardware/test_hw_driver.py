@@ -57,6 +57,30 @@ def test_a_cycle_sync_writes_goal_currents_and_sync_reads_the_state():
         assert sample.velocity[0] == pytest.approx(sample.velocity[1]) and sample.velocity[0] > 0
 
 
+def test_the_topics_jaw_efforts_in_newtons_are_the_servos_torques_through_the_lever_arm():
+    # gripper_controller/commands carries each jaw joint's effort, N (issue #29): the core turns it
+    # into the servo torque F * lever_arm, and that into Goal Current.
+    with emulated_core() as (emu, core):
+        core.set_efforts([22.0, 50.0], now=0.0)  # 1.1 N m and 2.5 N m at 5 cm: 1.0 A and 2.0 A
+        assert core.command == pytest.approx((1.1, 2.5))
+        sample = core.cycle()
+        assert emu.servos[1].get("Goal Current") == round(1.0 / ct.CURRENT_UNIT_A)
+        assert emu.servos[2].get("Goal Current") == -round(2.0 / ct.CURRENT_UNIT_A)
+        assert sample.effort == pytest.approx((22.0, 50.0), abs=0.2)  # the same unit comes back
+    from regrasp_common.sections.hardware import Hardware
+    from regrasp_common.sections.jaws import Jaws
+    from regrasp_hardware.dynamixel.gripper import GripperDriverCore, GripperSettings
+
+    core = GripperDriverCore(GripperSettings.from_section(Hardware(), Jaws(lever_arm=0.04)))
+    core.state = DriverState.RUNNING  # no bus: the command only
+    core.set_efforts([27.5, -10.0], now=0.0)
+    assert core.command == pytest.approx((1.1, -0.4))
+    for bad in ([1.0], [1.0, 2.0, 3.0], [float("nan"), 1.0]):
+        with pytest.raises(CommandError, match="effort"):
+            core.set_efforts(bad, now=0.01)
+    assert core.command == pytest.approx((1.1, -0.4))  # the last good one stands
+
+
 def test_goal_current_is_clamped_to_the_current_limit():
     with emulated_core(current_limit=2.0) as (emu, core):
         core.set_command([6.0, -6.0], now=0.0)

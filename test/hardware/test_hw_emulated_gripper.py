@@ -1,7 +1,7 @@
-"""The emulated-gripper path of `--hardware-gripper emulated`: controller torques -> Dynamixel
-driver -> emulated bus -> bridge -> the simulator's remapped jaw command topic, and the simulator's
-jaw joint states -> emulated Present Position/Velocity -> the driver's jaw JointState on the side
-topic."""
+"""The emulated-gripper path of `--hardware-gripper emulated`: the controller's jaw efforts (N) ->
+Dynamixel driver -> emulated bus -> bridge -> the simulator's remapped jaw command topic (N), and
+the simulator's jaw joint states -> emulated Present Position/Velocity -> the driver's jaw
+JointState on the side topic."""
 
 import pytest
 from rclpy.executors import SingleThreadedExecutor
@@ -28,7 +28,7 @@ def spin_until(executor, cond, timeout=5.0):
 
 def test_the_remap_moves_a_node_s_jaw_command_subscription_to_the_sim_topic(ros_context):
     """What the simulator node gets: its /gripper_controller/commands subscription listens on
-    /sim/gripper_controller/commands, so only the bridge's torques reach it."""
+    /sim/gripper_controller/commands, so only the bridge's commands reach it."""
     sim_like = Node("sim_like", context=ros_context, cli_args=SIM_REMAP_ARGS)
     got = []
     sim_like.create_subscription(Float64MultiArray, topics.GRIPPER_COMMANDS, got.append, CONTROL)
@@ -49,7 +49,7 @@ def test_the_remap_moves_a_node_s_jaw_command_subscription_to_the_sim_topic(ros_
         probe.destroy_node()
 
 
-def test_torques_and_jaw_states_travel_through_the_bus(ros_context):
+def test_jaw_efforts_and_jaw_states_travel_through_the_bus(ros_context):
     from regrasp_hardware.emulated_gripper_rig import EmulatedGripperRig
 
     old = dxl_bus.dynamixel_sdk.port_handler.LATENCY_TIMER
@@ -85,25 +85,29 @@ def test_torques_and_jaw_states_travel_through_the_bus(ros_context):
             )
         )
         spin_until(ex, lambda: False, timeout=0.05)
-        ctl.publish(Float64MultiArray(data=[0.225, 0.225]))  # 9 N catch clamp with a 5 cm lever
-        assert spin_until(ex, lambda: sim_cmds and sim_cmds[-1].data[0] > 0.2)
-        assert list(sim_cmds[-1].data) == pytest.approx([0.225, 0.225], abs=0.003)  # 3.36 mA steps
+        # both jaw command topics carry the joints' efforts, N: the 9 N catch clamp is 4.5 N per
+        # pad, 0.225 N m on each servo with the 5 cm lever, and the simulator gets 4.5 N back
+        ctl.publish(Float64MultiArray(data=[4.5, 4.5]))
+        assert spin_until(ex, lambda: sim_cmds and sim_cmds[-1].data[0] > 4.0)
+        # 3.36 mA steps: about 0.003 N m, 0.06 N on the pad
+        assert list(sim_cmds[-1].data) == pytest.approx([4.5, 4.5], abs=0.06)
+        assert emu.jaw_torques() == pytest.approx([0.225, 0.225], abs=0.003)
         # the driver's jaw effort is the pad force, N: 0.225 N m / 0.05 m = 4.5 N
         assert spin_until(ex, lambda: hw_js and hw_js[-1].effort[0] > 4.0)
         js = hw_js[-1]
         assert list(js.position) == pytest.approx([0.008, 0.008], abs=0.0001)  # 4096 ticks/rev
         assert list(js.velocity) == pytest.approx([0.01, 0.01], abs=0.0015)  # 0.229 rpm steps
         # a servo in overload shuts itself down (its jaw goes limp); the driver keeps the other's
-        # grip (the cycle that found the alert had written 0.3 N m) and refuses new commands
+        # grip (the cycle that found the alert had written 6 N, 0.3 N m) and refuses new commands
         emu.bus.inject_hardware_error(2, 0x20)
-        ctl.publish(Float64MultiArray(data=[0.3, 0.3]))
+        ctl.publish(Float64MultiArray(data=[6.0, 6.0]))
         assert spin_until(ex, lambda: driver.core.state.value == "fault")
         spin_until(ex, lambda: False, timeout=0.1)
         left, right = sim_cmds[-1].data
-        assert left == pytest.approx(0.3, abs=0.003) and right == 0.0
+        assert left == pytest.approx(6.0, abs=0.06) and right == 0.0
         ctl.publish(Float64MultiArray(data=[0.0, 0.0]))  # refused in the fault: no letting go
         spin_until(ex, lambda: False, timeout=0.1)
-        assert sim_cmds[-1].data[0] == pytest.approx(0.3, abs=0.003)
+        assert sim_cmds[-1].data[0] == pytest.approx(6.0, abs=0.06)
     finally:
         ex.shutdown()
         fake_sim.destroy_node()

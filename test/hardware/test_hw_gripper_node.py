@@ -66,19 +66,24 @@ def rig(ros_context):
 
 def test_commands_reach_the_servos_and_jaw_states_come_back(rig):
     emu, node, probe, cmd, got, ex = rig
-    cmd.publish(Float64MultiArray(data=[1.1, 2.5]))
+    # The command is the jaw joints' effort, N (issue #29): 22 N and 50 N on the pads at the
+    # default 5 cm lever arm are 1.1 N m and 2.5 N m, the calibration's points at 1.0 A and 2.0 A
+    # (taken as torques, the old unit, both would saturate the current limit).
+    lever = node.jaws.lever_arm
+    assert lever == 0.05
+    cmd.publish(Float64MultiArray(data=[22.0, 50.0]))
     assert spin_until(ex, lambda: emu.servos[2].get("Goal Current") != 0)
     assert emu.servos[1].get("Goal Current") == round(1.0 / ct.CURRENT_UNIT_A)
     assert emu.servos[2].get("Goal Current") == -round(2.0 / ct.CURRENT_UNIT_A)
-    lever = node.jaws.lever_arm  # prismatic jaws: effort is the pad force, N
-    assert spin_until(ex, lambda: got["js"] and got["js"][-1].effort[1] > 2.0 / lever)
+    # prismatic jaws: effort is the pad force, N, the unit of the command
+    assert spin_until(ex, lambda: got["js"] and got["js"][-1].effort[1] > 40.0)
     js = got["js"][-1]
     assert list(js.name) == ["jaw_left_joint", "jaw_right_joint"]
-    assert js.effort[0] == pytest.approx(1.1 / lever, abs=0.01 / lever)
-    assert js.effort[1] == pytest.approx(2.5 / lever, abs=0.01 / lever)
+    assert js.effort[0] == pytest.approx(22.0, abs=0.01 / lever)
+    assert js.effort[1] == pytest.approx(50.0, abs=0.01 / lever)
 
     def running():  # commands keep coming (no hold on silence) until the 1 Hz report says OK
-        cmd.publish(Float64MultiArray(data=[1.1, 2.5]))
+        cmd.publish(Float64MultiArray(data=[22.0, 50.0]))
         return got["diag"] and got["diag"][-1].status[0].level == DiagnosticStatus.OK
 
     assert spin_until(ex, running)
@@ -86,7 +91,7 @@ def test_commands_reach_the_servos_and_jaw_states_come_back(rig):
 
 def test_a_malformed_command_is_refused_and_the_last_good_one_stands(rig):
     emu, node, probe, cmd, got, ex = rig
-    cmd.publish(Float64MultiArray(data=[1.1, 1.1]))
+    cmd.publish(Float64MultiArray(data=[22.0, 22.0]))  # 1.1 N m at 5 cm: 1.0 A
     assert spin_until(ex, lambda: emu.servos[1].get("Goal Current") != 0)
     n = len(emu.writes(address=ct.GOAL_CURRENT.address, dxl_id=1))
     cmd.publish(Float64MultiArray(data=[5.0]))
@@ -100,10 +105,10 @@ def test_a_malformed_command_is_refused_and_the_last_good_one_stands(rig):
 
 def test_a_servo_fault_is_reported_and_reset_brings_it_back(rig):
     emu, node, probe, cmd, got, ex = rig
-    cmd.publish(Float64MultiArray(data=[1.1, 1.1]))
+    cmd.publish(Float64MultiArray(data=[22.0, 22.0]))
     assert spin_until(ex, lambda: emu.servos[1].get("Goal Current") != 0)
     emu.inject_hardware_error(1, 0x04)  # overheating
-    cmd.publish(Float64MultiArray(data=[1.2, 1.2]))
+    cmd.publish(Float64MultiArray(data=[24.0, 24.0]))
     assert spin_until(
         ex, lambda: got["diag"] and got["diag"][-1].status[0].level == DiagnosticStatus.ERROR
     )
@@ -120,7 +125,7 @@ def test_a_servo_fault_is_reported_and_reset_brings_it_back(rig):
     assert spin_until(ex, future.done)
     assert future.result().success, future.result().message
     assert emu.servos[1].torque_enabled and emu.servos[1].hardware_error == 0
-    cmd.publish(Float64MultiArray(data=[1.1, 1.1]))
+    cmd.publish(Float64MultiArray(data=[22.0, 22.0]))
     assert spin_until(ex, lambda: got["diag"][-1].status[0].level == DiagnosticStatus.OK)
 
 
@@ -163,7 +168,7 @@ def test_a_full_regrasp_cycle_of_commands_reaches_the_bus(regrasp_run, rig, ros_
         ex,
         lambda: (
             force_pub.get_subscription_count() > 0
-            and driver.torque_pub.get_subscription_count() > 0
+            and driver.command_pub.get_subscription_count() > 0
         ),
     )
     hw = Hardware()

@@ -117,7 +117,8 @@ def test_gripper_driver_holds_on_silence_under_either_executor(ros_context, exec
         graph.spin_for(0.1)
         held = [s for s in status if s.holding_on_silence]
         assert len(held) >= 10, f"{executor}: {len(held)} hold messages in 0.2 s of sim time"
-        assert all(list(m.data) == pytest.approx([0.225, 0.225]) for m in torques)
+        # each jaw's pad force, N (f_N / 2), as long as the hold lasts
+        assert all(list(m.data) == pytest.approx([4.5, 4.5]) for m in torques)
     finally:
         graph.executor.remove_node(rig)
         rig.destroy_node()

@@ -152,12 +152,15 @@ def test_arm_controller_closes_the_loop_on_planar3(ros_context):
     rig.close()
 
 
-def test_gripper_driver_torques_saturation_rejection_and_hold(ros_context):
+def test_gripper_driver_forces_saturation_rejection_and_hold(ros_context):
+    # /gripper_controller/commands carries the jaw joints' efforts: each pad's force along its
+    # prismatic joint, N (f_N / 2 each), not the actuators' torques (issue #29). A lever arm of
+    # 4 cm tells the two apart (9 N: 4.5 N per pad, 0.18 N m per actuator).
     dut = GripperDriverNode(
         context=ros_context,
         parameter_overrides=SIM_TIME
         + [
-            Parameter("jaws.lever_arm", value=0.05),
+            Parameter("jaws.lever_arm", value=0.04),
             Parameter("jaws.torque_limit", value=2.0),
             Parameter("silence_timeout", value=0.05),
             Parameter("hold_period", value=0.01),
@@ -168,46 +171,46 @@ def test_gripper_driver_torques_saturation_rejection_and_hold(ros_context):
     rig.listen(GripperDriverStatus, topics.GRIPPER_DRIVER_STATUS)
     pub = rig.publisher(NormalForceCommand, topics.NORMAL_FORCE_CMD)
     rig.wait_matched(pub)
-    torques, status = rig.inbox[topics.GRIPPER_COMMANDS], rig.inbox[topics.GRIPPER_DRIVER_STATUS]
+    forces, status = rig.inbox[topics.GRIPPER_COMMANDS], rig.inbox[topics.GRIPPER_DRIVER_STATUS]
 
     # Before any command: nothing, even after a long time (no force is invented).
     for _ in range(20):
         rig.tick(0.01)
         rig.ex.spin_once(timeout_sec=0.01)
-    assert torques == []
+    assert forces == []
 
     def command(f):
-        n = len(torques)
+        n = len(forces)
         rig.tick()
         pub.publish(NormalForceCommand(normal_force=f))
-        assert rig.spin_until(lambda: len(torques) > n and len(status) > n)
-        return torques[-1].data.tolist(), status[-1]
+        assert rig.spin_until(lambda: len(forces) > n and len(status) > n)
+        return forces[-1].data.tolist(), status[-1]
 
-    tau, st = command(9.0)
-    assert tau == pytest.approx([0.225, 0.225]) and not st.saturated and not st.holding_on_silence
-    tau, st = command(200.0)
-    assert (
-        tau == pytest.approx([2.0, 2.0])
-        and st.saturated
-        and st.applied_force == pytest.approx(80.0)
-    )
-    tau, st = command(12.0)
-    tau, st = command(float("nan"))  # refused: the last good clamp goes out again
-    assert tau == pytest.approx([0.3, 0.3]) and math.isnan(st.commanded_force)
-    tau, st = command(-3.0)
-    assert tau == pytest.approx([0.3, 0.3]) and st.applied_force == pytest.approx(12.0)
+    jaw, st = command(9.0)
+    assert jaw == pytest.approx([4.5, 4.5]) and not st.saturated and not st.holding_on_silence
+    assert list(st.jaw_torque) == pytest.approx([0.18, 0.18])  # the torques: 4.5 N x 4 cm
+    # The torque limit is a force limit of 2.0 N m / 0.04 m = 50 N per pad: f_N up to 100 N.
+    jaw, st = command(200.0)
+    assert jaw == pytest.approx([50.0, 50.0]) and st.saturated
+    assert st.applied_force == pytest.approx(100.0)
+    assert list(st.jaw_torque) == pytest.approx([2.0, 2.0])
+    jaw, st = command(12.0)
+    jaw, st = command(float("nan"))  # refused: the last good clamp goes out again
+    assert jaw == pytest.approx([6.0, 6.0]) and math.isnan(st.commanded_force)
+    jaw, st = command(-3.0)
+    assert jaw == pytest.approx([6.0, 6.0]) and st.applied_force == pytest.approx(12.0)
 
     # Silence: after the timeout the timer keeps sending the same clamp, flagged.
-    n = len(torques)
+    n = len(forces)
     for _ in range(30):  # 0.3 s of sim time
         rig.tick(0.01)
         rig.spin_until(lambda: False, timeout=0.02)
     held = [s for s in status[n:] if s.holding_on_silence]
     assert len(held) >= 15
-    assert all(list(t.data) == pytest.approx([0.3, 0.3]) for t in torques[n:])
+    assert all(list(t.data) == pytest.approx([6.0, 6.0]) for t in forces[n:])
     # A new command ends the hold.
-    tau, st = command(0.0)
-    assert tau == [0.0, 0.0] and not st.holding_on_silence
+    jaw, st = command(0.0)
+    assert jaw == [0.0, 0.0] and not st.holding_on_silence
     rig.close()
 
 

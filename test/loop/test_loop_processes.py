@@ -97,9 +97,10 @@ def test_run_passes_ros_args_remap_and_params(ros_context):
         assert spin_until(node, lambda: pub.get_subscription_count() > 0, 30.0), (
             "remapped topic not served"
         )
-        pub.publish(NormalForceCommand(normal_force=9.0))  # 0.225 N m per jaw asked, 0.1 the limit
+        # 4.5 N per pad asked (0.225 N m at 5 cm); the 0.1 N m limit is 2 N per pad
+        pub.publish(NormalForceCommand(normal_force=9.0))
         assert spin_until(node, lambda: bool(got), 10.0)
-        assert list(got[-1].data) == pytest.approx([0.1, 0.1])
+        assert list(got[-1].data) == pytest.approx([2.0, 2.0])  # the jaws' efforts, N
     finally:
         node.destroy_node()
         os.killpg(proc.pid, signal.SIGINT)

@@ -231,12 +231,12 @@ def test_demo_refuses_a_config_typo(tmp_path):
 
 @pytest.mark.slow
 def test_regrasp_with_the_jaws_through_the_dynamixel_driver_on_an_emulated_bus():
-    """The simulator's arm and bar, the jaw torques routed through the MX-106 driver and
-    emulator."""
+    """The simulator's arm and bar, the jaw commands (efforts, N) routed through the MX-106 driver
+    and emulator."""
     with RegraspSession(MANIPULATOR_H, arm="planar3", hardware_gripper="emulated") as s:
         r = s.regrasp(0.09, 0.11)
         assert_regrasped(r, 0.11)
-        # The emulated servos saw goal-current writes, so the torques really went over the bus.
+        # The emulated servos saw goal-current writes, so the commands really went over the bus.
         assert any(t.address == 102 for t in list(s.rig.emulated.bus.transactions))
 
 

@@ -113,7 +113,7 @@ def gripper_driver(ctx):
     from regrasp_control.gripper_driver_node import GripperDriverNode
 
     node = _build(ctx, GripperDriverNode)
-    node.torque_pub, node.status_pub = Capture(), Capture()
+    node.command_pub, node.status_pub = Capture(), Capture()
     yield node
     node.destroy_node()
 
@@ -124,13 +124,13 @@ def test_gripper_driver_on_any_force_command(gripper_driver, forces):
     from regrasp_interfaces.msg import NormalForceCommand
 
     d = gripper_driver
-    limit = d.hold.drive.torque_limit
+    limit = d.hold.drive.force_limit  # the jaws' efforts, N: the torque limit as a pad force
     for f in forces:
         d.on_command(NormalForceCommand(normal_force=f))
     d.on_hold_timer()
-    for m in d.torque_pub.msgs:
-        assert len(m.data) == 2 and all(finite(t) and 0.0 <= t <= limit + 1e-12 for t in m.data)
-    d.torque_pub.msgs.clear()
+    for m in d.command_pub.msgs:
+        assert len(m.data) == 2 and all(finite(v) and 0.0 <= v <= limit + 1e-9 for v in m.data)
+    d.command_pub.msgs.clear()
 
 
 @pytest.fixture(scope="module", params=[False, True], ids=["plain", "pinhole"])
@@ -310,10 +310,10 @@ def test_dynamixel_core_on_any_jaw_command(cmds):
     )
 
     core = GripperDriverCore(GripperSettings.from_section(Hardware(safe_force=9.0)))
-    core.state = DriverState.RUNNING  # no bus: set_command only
-    for c in cmds:
-        try:
-            core.set_command(c, now=0.0)
+    core.state = DriverState.RUNNING  # no bus: set_efforts / set_command only
+    for k, c in enumerate(cmds):
+        try:  # the topic's efforts (N), and torques (N m) straight to the core
+            (core.set_efforts if k % 2 == 0 else core.set_command)(c, now=0.0)
         except CommandError:
             pass
         assert len(core.command) == 2 and all(math.isfinite(t) for t in core.command)

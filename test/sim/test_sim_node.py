@@ -36,11 +36,12 @@ def _sim(ctx, **extra):
 
 
 class Driver(Node):
-    """Stands in for the controllers: answers every /joint_states with both commands."""
+    """Stands in for the controllers: answers every /joint_states with both commands (the jaws'
+    as their joints' efforts, N: each pad's force, `jaw_effort(t)`)."""
 
-    def __init__(self, ctx, jaw_torque, arm_cmd=(0.0, 0.0, 0.0), arm_len=3):
+    def __init__(self, ctx, jaw_effort, arm_cmd=(0.0, 0.0, 0.0), arm_len=3):
         super().__init__("fake_controllers", context=ctx)
-        self.jaw_torque, self.arm_cmd, self.arm_len = jaw_torque, list(arm_cmd), arm_len
+        self.jaw_effort, self.arm_cmd, self.arm_len = jaw_effort, list(arm_cmd), arm_len
         self.pub_arm = self.create_publisher(Float64MultiArray, topics.ARM_COMMANDS, qos.CONTROL)
         self.pub_grip = self.create_publisher(
             Float64MultiArray, topics.GRIPPER_COMMANDS, qos.CONTROL
@@ -59,9 +60,9 @@ class Driver(Node):
         if not self.active:
             return
         t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-        tau = self.jaw_torque(t)
+        force = self.jaw_effort(t)
         self.pub_arm.publish(Float64MultiArray(data=self.arm_cmd))
-        self.pub_grip.publish(Float64MultiArray(data=[tau, tau]))
+        self.pub_grip.publish(Float64MultiArray(data=[force, force]))
 
 
 def _close(ex, *nodes) -> None:
@@ -89,9 +90,9 @@ def _wait_matched(ex, sim, driver, timeout=10.0):
     raise AssertionError("publishers and subscriptions did not match")
 
 
-def _run(ctx, periods, jaw_torque, **extra):
+def _run(ctx, periods, jaw_effort, **extra):
     sim = _sim(ctx, **extra)
-    driver = Driver(ctx, jaw_torque)
+    driver = Driver(ctx, jaw_effort)
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(sim)
     ex.add_node(driver)
@@ -109,13 +110,14 @@ def _run(ctx, periods, jaw_torque, **extra):
         raise
 
 
-def _slide_torque(t):
-    # Clamp, then a weak clamp: the bar slides; the trace depends on every step.
-    return 0.5 if t < 0.05 else 0.02
+def _slide_effort(t):
+    # Clamp, then a weak clamp (N per pad: 0.5 N m, then 0.02 N m at the default 5 cm lever arm):
+    # the bar slides; the trace depends on every step.
+    return 10.0 if t < 0.05 else 0.4
 
 
 def _trace(ctx, seed):
-    sim, driver, ex = _run(ctx, 300, _slide_torque, **{"sim.seed": seed, "camera.pixel_noise": 2.0})
+    sim, driver, ex = _run(ctx, 300, _slide_effort, **{"sim.seed": seed, "camera.pixel_noise": 2.0})
     try:
         truth = [
             (m.header.stamp.sec, m.header.stamp.nanosec, m.y, m.y_dot, m.gripper_height)
@@ -149,19 +151,42 @@ def test_lockstep_runs_with_the_same_seed_are_identical(ros_context):
         "jaw_right_joint",
     ]
     assert len(js.position) == len(js.velocity) == len(js.effort) == 5
-    # prismatic jaws: effort is the pad force in N, torque / lever arm (regrasp_common.jaws)
-    assert js.effort[3:] == pytest.approx([0.02 / sim.jaws.lever_arm] * 2)
+    # prismatic jaws: effort is the pad force in N, the unit of their command (regrasp_common.jaws)
+    assert js.effort[3:] == pytest.approx([0.4] * 2)
+    assert list(sim.scene._jaw_tau) == pytest.approx([0.4 * sim.jaws.lever_arm] * 2)
+
+
+def test_the_jaw_command_is_the_joints_effort_in_newtons_and_the_servo_applies_lever_arm_torque(
+    ros_context,
+):
+    # /gripper_controller/commands carries each jaw joint's effort, N: its pad's force along the
+    # prismatic joint (issue #29). With a 4 cm lever arm, 5 N is 0.2 N m on each simulated servo,
+    # and /joint_states gives the 5 N back; taken as torques (the old unit) it would be 5 N m and
+    # 125 N.
+    sim, driver, ex = _run(ros_context, 20, lambda t: 5.0, **{"jaws.lever_arm": 0.04})
+    try:
+        assert list(sim.scene._jaw_tau) == pytest.approx([0.2, 0.2])
+        assert list(driver.joints[-1].effort[3:]) == pytest.approx([5.0, 5.0])
+        # beyond the servo's torque limit (8.4 N m): clamped, 8.4 / 0.04 = 210 N per pad
+        driver.active = False
+        driver.pub_grip.publish(Float64MultiArray(data=[1000.0, -1000.0]))
+        for _ in range(20):
+            ex.spin_once(timeout_sec=0.01)
+        assert list(sim.scene._jaw_tau) == pytest.approx([8.4, -8.4])
+        assert sim.scene.joint_state().effort[3:] == pytest.approx([210.0, -210.0])
+    finally:
+        _close(ex, sim, driver)
 
 
 def test_bad_command_rejected_last_good_stands_and_reset(ros_context):
-    sim, driver, ex = _run(ros_context, 20, lambda t: 0.3)
+    sim, driver, ex = _run(ros_context, 20, lambda t: 6.0)
     try:
         driver.active = False
         driver.pub_grip.publish(Float64MultiArray(data=[0.1, float("inf")]))
         driver.pub_arm.publish(Float64MultiArray(data=[1.0, 2.0]))
         for _ in range(20):
             ex.spin_once(timeout_sec=0.01)
-        assert sim.scene.joint_state().effort[3:] == pytest.approx([0.3 / sim.jaws.lever_arm] * 2)
+        assert sim.scene.joint_state().effort[3:] == pytest.approx([6.0] * 2)
         client = driver.create_client(ResetSim, topics.SIM_RESET)
         assert client.wait_for_service(timeout_sec=5.0)
         before = sim.sim_time
@@ -260,7 +285,7 @@ def test_lockstep_waits_for_the_trackers_answer_to_each_frame(ros_context):
     # runs the callbacks in: the period's joint states wait for the tracker's answer; a tracker
     # silent for a whole lockstep_timeout is taken as dead until it speaks again.
     sim = _sim(ros_context, **{"sim.lockstep_timeout": 0.5})
-    driver, tracker = Driver(ros_context, lambda t: 0.3), Tracker(ros_context)
+    driver, tracker = Driver(ros_context, lambda t: 6.0), Tracker(ros_context)
     ex = SingleThreadedExecutor(context=ros_context)
     for n in (sim, driver, tracker):
         ex.add_node(n)

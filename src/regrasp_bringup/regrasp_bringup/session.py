@@ -46,8 +46,9 @@ RECORDED_LOOP_TOPICS = (
     topics.TF,
     topics.DIAGNOSTICS,
 )
-# How the jaws are driven: the simulator's own torque input, or through the Dynamixel driver on an
-# emulated Protocol 2.0 bus (regrasp_hardware.emulated_gripper) whose motor currents drive the sim.
+# How the jaws are driven: the simulator's own jaw input (gripper_controller/commands, the jaw
+# joints' efforts in N), or through the Dynamixel driver on an emulated Protocol 2.0 bus
+# (regrasp_hardware.emulated_gripper) whose motor currents drive the sim.
 HARDWARE_GRIPPERS = ("none", "emulated")
 EMULATED_MAX_COMM_FAILURES = 10
 # The emulated servos answer from a thread of a process that a loaded host deschedules for tens of
@@ -56,8 +57,8 @@ EMULATED_PACKET_LATENCY = 0.1
 
 
 def _emulated_gripper_rig(config_path, context, namespace="", real_time: bool = False):
-    """The Dynamixel driver on an emulated bus and the bridge that turns its currents into sim
-    torques."""
+    """The Dynamixel driver on an emulated bus and the bridge that turns its currents into the
+    simulator's jaw efforts (N)."""
     from rclpy.parameter import Parameter
 
     from regrasp_common.config import load_config

@@ -1,21 +1,37 @@
-"""How a jaw appears in /joint_states (ROS-free; docs/architecture.md, "Conventions").
+"""The jaws' force model and how a jaw appears on the topics (ROS-free; docs/architecture.md,
+"Conventions").
 
 The jaws are prismatic joints in the URDF (`jaw_left_joint`, `jaw_right_joint`; positive position
-closes), so their JointState fields are in a prismatic joint's units: position in m, velocity in
-m/s and effort in N, the force of the pad along the joint's axis, positive closing. A jaw is driven
-by a torque tau on an actuator shaft whose finger touches the bar at `lever_arm` from the shaft's
-axis, so that force is tau / lever_arm (the model the gripper torque driver inverts); the torque
-itself (N m) is what goes on `gripper_controller/commands`.
+closes), so their fields are in a prismatic joint's units: position in m, velocity in m/s and
+effort in N, the force of the pad along the joint's axis, positive closing. That effort is what
+/joint_states reports and what `gripper_controller/commands` carries ([F_left, F_right], N: the
+command of an effort controller on the two joints, the ros2_control block's unit too). A jaw is
+driven by a torque tau on an actuator shaft whose finger touches the bar at `lever_arm` from the
+shaft's axis, so the pad force is tau / lever_arm (`pad_force`) and the torque for a pad force F is
+F * lever_arm (`pad_torque`). The torque is the jaw drivers' own business, not on the command
+topic: the gripper torque driver's limit (`jaws.torque_limit`, a pad force limit of
+torque_limit / lever_arm), the simulated motor, the servos' current. Two jaws share the paper's
+normal force f_N: each pad presses with f_N / 2 (`jaw_force`, `normal_force_of_pad`).
 """
 
 from __future__ import annotations
 
 
-def pad_force(torque: float, lever_arm: float) -> float:
-    """A jaw's force along its prismatic axis (N, the JointState effort) from its torque (N m)."""
+def _check_lever(lever_arm: float) -> float:
     if not lever_arm > 0.0:
         raise ValueError(f"jaw lever_arm = {lever_arm!r} m must be positive")
-    return float(torque) / float(lever_arm)
+    return float(lever_arm)
+
+
+def pad_force(torque: float, lever_arm: float) -> float:
+    """A jaw's force along its prismatic axis (N, the joint's effort) from its torque (N m)."""
+    return float(torque) / _check_lever(lever_arm)
+
+
+def pad_torque(force: float, lever_arm: float) -> float:
+    """The torque on a jaw's actuator (N m) that presses its pad with `force` (N, the joint's
+    effort, as on gripper_controller/commands): the inverse of `pad_force`."""
+    return float(force) * _check_lever(lever_arm)
 
 
 # The params file's catch force (regrasp_common.sections.control.Catch): the least force a jaw
@@ -26,15 +42,26 @@ CATCH_FORCE_KEY = "catch.normal_force"
 JAWS = 2
 
 
+def jaw_force(normal_force: float) -> float:
+    """Each jaw's pad force (N, the joint's effort) that gives the normal force f_N (N)."""
+    return float(normal_force) / JAWS
+
+
 def jaw_torque(normal_force: float, lever_arm: float) -> float:
     """The torque on each jaw's actuator (N m) that gives the normal force f_N (N)."""
-    return float(normal_force) / JAWS * float(lever_arm)
+    return jaw_force(normal_force) * float(lever_arm)
+
+
+def normal_force_of_pad(force: float) -> float:
+    """The f_N (N) the two jaws give with each pad pressing with `force` (N): the inverse of
+    `jaw_force`."""
+    return JAWS * float(force)
 
 
 def normal_force_of(torque: float, lever_arm: float) -> float:
     """The f_N (N) the two jaws give with `torque` (N m) on each actuator (with the torque limit:
     the largest f_N the jaws can give)."""
-    return JAWS * float(torque) / float(lever_arm)
+    return normal_force_of_pad(pad_force(torque, lever_arm))
 
 
 def least_safe_force(own: float, own_name: str, catch_force: float | None) -> float:

@@ -15,6 +15,8 @@ CLOCK = "/clock"
 CAMERA_IMAGE = "camera/image_raw"
 CAMERA_INFO = "camera/camera_info"
 ARM_COMMANDS = "arm_controller/commands"
+# std_msgs/Float64MultiArray [F_left, F_right]: the jaw joints' efforts, N (pad forces along the
+# prismatic joints, positive closes; regrasp_common.jaws), an effort controller's command topic
 GRIPPER_COMMANDS = "gripper_controller/commands"
 GROUND_TRUTH = "sim/ground_truth"
 SIM_RESET = "sim/reset"

@@ -1,12 +1,14 @@
-"""Gripper torque driver: the supervisor's normal force f_N -> torques of the two jaw actuators.
+"""Gripper torque driver: the supervisor's normal force f_N -> the efforts of the two jaw joints.
 
 Subscribes /regrasp/normal_force_cmd (NormalForceCommand, f_N total: each jaw presses f_N / 2) and
-publishes /gripper_controller/commands ([tau_left, tau_right], N m, positive closes) and
-/regrasp/gripper_driver/status (GripperDriverStatus) at most every `status_period` (and at once
-when the command, the saturation or the hold changes: nobody needs it at the command rate). The
-torques are clamped to the actuator's limit and `saturated` says so. A command that is not finite
-or is negative is refused with a logged error and the last good clamping torques are sent again.
-When commands stop for `silence_timeout`, a timer keeps sending the last clamping torques every
+publishes /gripper_controller/commands ([F_left, F_right], N: each jaw's pad force along its
+prismatic joint, positive closes, the joints' effort as an effort controller takes it) and
+/regrasp/gripper_driver/status (GripperDriverStatus, with the actuators' torques F * lever_arm, N m)
+at most every `status_period` (and at once when the command, the saturation or the hold changes:
+nobody needs it at the command rate). The pad forces are clamped to the actuators' torque limit as
+a force (jaws.torque_limit / jaws.lever_arm) and `saturated` says so. A command that is not finite
+or is negative is refused with a logged error and the last good clamping forces are sent again.
+When commands stop for `silence_timeout`, a timer keeps sending the last clamping forces every
 `hold_period` with `holding_on_silence` set: the driver never lets go by silence (only an explicit
 0 N command opens), and it clamps with at least `safe_force` (default: the params file's
 catch.normal_force), since a supervisor that died with the bar in flight or sliding last asked for
@@ -41,7 +43,7 @@ NODE_NAME = "gripper_driver"
 # Silence of the supervisor taken as its death: 20 control periods at 1 kHz (s). Short, because the
 # bar may be in flight with f_min when it dies; a jitter longer than this only clamps for a moment.
 SILENCE_TIMEOUT_S = 0.02
-# While holding, the torques go out every control period (s): a lockstep simulator steps on them.
+# While holding, the forces go out every control period (s): a lockstep simulator steps on them.
 HOLD_PERIOD_S = 0.001
 # Repeat a saturation warning at most this often (s).
 REPORT_PERIOD = 1.0
@@ -59,7 +61,11 @@ class GripperDriverParameters:
         default=SILENCE_TIMEOUT_S,
     )
     hold_period: float = spec(
-        "Period of the torques sent while holding", unit="s", lo=1e-4, hi=1.0, default=HOLD_PERIOD_S
+        "Period of the jaw forces sent while holding",
+        unit="s",
+        lo=1e-4,
+        hi=1.0,
+        default=HOLD_PERIOD_S,
     )
     status_period: float = spec(
         "Longest gap between two driver status messages while nothing changes; 0: every command",
@@ -101,7 +107,7 @@ class GripperDriverNode(Node):
                 "force only"
             )
         self._holding = False
-        self.torque_pub = self.create_publisher(
+        self.command_pub = self.create_publisher(
             Float64MultiArray, topics.GRIPPER_COMMANDS, qos.CONTROL
         )
         self.status_pub = self.create_publisher(
@@ -115,7 +121,8 @@ class GripperDriverNode(Node):
         self.diagnostics = NodeDiagnostics(self)
         self.diagnostics.add("jaw torques", self.status)
         self.get_logger().info(
-            f"lever arm {lever} m, torque limit {limit} N m per jaw: f_N up to "
+            f"lever arm {lever} m, torque limit {limit} N m per jaw (a pad force of "
+            f"{self.hold.drive.force_limit:.1f} N): f_N up to "
             f"{self.hold.drive.max_normal_force:.1f} N; on silence at least {safe:.2f} N"
         )
 
@@ -156,13 +163,14 @@ class GripperDriverNode(Node):
         self._publish(held, commanded=held.commanded_force, holding=True)
 
     def status(self) -> Status:
-        """WARN while holding on silence or saturated; the newest force and torques."""
+        """WARN while holding on silence or saturated; the newest forces and torques."""
         out = self._last_out
         if out is None:
             return Status(OK, "no normal force command yet")
         values = {
             "commanded_force_n": out.commanded_force,
             "applied_force_n": out.applied_force,
+            "jaw_force_n": [round(f, 6) for f in out.forces],
             "jaw_torque_nm": [round(t, 6) for t in out.torques],
             "saturated": out.saturated,
             "holding_on_silence": self._holding,
@@ -175,7 +183,7 @@ class GripperDriverNode(Node):
 
     def _publish(self, out: JawTorques, commanded: float, holding: bool) -> None:
         self._last_out = out
-        self.torque_pub.publish(Float64MultiArray(data=[float(t) for t in out.torques]))
+        self.command_pub.publish(Float64MultiArray(data=[float(f) for f in out.forces]))
         now = self.get_clock().now()
         t = now.nanoseconds * 1e-9
         key = (float(commanded), out.applied_force, bool(out.saturated), holding)

@@ -1,15 +1,16 @@
 """DynamixelGripperNode: the two MX-106(2.0) jaws as the simulator's jaws look to the rest of the
 graph.
 
-Subscribes /gripper_controller/commands (std_msgs/Float64MultiArray [tau_left, tau_right], N m,
-positive closes), publishes sensor_msgs/JointState of the jaw joints on
-`hardware.joint_states_topic` (position m, velocity m/s, effort N: the pad force,
-regrasp_common.jaws) and diagnostics (1 Hz and on a change of state); the service ~/reset
-(std_srvs/Trigger) leaves the safe state. The bus work is GripperDriverCore's. Bus cycles run on a
-thread of their own at `hardware.cycle_rate` (wall clock, like the servos' watchdog), so a busy
-executor does not trip the watchdog; with `hardware.cycle_on_command` each command also runs a
-cycle at once (lockstep with the controller) and the thread only keeps the bus alive when commands
-pause. One lock serialises the bus.
+Subscribes /gripper_controller/commands (std_msgs/Float64MultiArray [F_left, F_right], N: the jaw
+joints' efforts, each pad's force along its prismatic joint, positive closes; the core turns each
+into the servo torque F * jaws.lever_arm and that into Goal Current through the calibration),
+publishes sensor_msgs/JointState of the jaw joints on `hardware.joint_states_topic` (position m,
+velocity m/s, effort N: the pad force, regrasp_common.jaws) and diagnostics (1 Hz and on a change of
+state); the service ~/reset (std_srvs/Trigger) leaves the safe state. The bus work is
+GripperDriverCore's. Bus cycles run on a thread of their own at `hardware.cycle_rate` (wall clock,
+like the servos' watchdog), so a busy executor does not trip the watchdog; with
+`hardware.cycle_on_command` each command also runs a cycle at once (lockstep with the controller)
+and the thread only keeps the bus alive when commands pause. One lock serialises the bus.
 """
 
 from __future__ import annotations
@@ -118,7 +119,7 @@ class DynamixelGripperNode(Node):
     def _on_command(self, msg: Float64MultiArray) -> None:
         with self._bus_lock:
             try:
-                self.core.set_command(list(msg.data), now_seconds(self))
+                self.core.set_efforts(list(msg.data), now_seconds(self))
             except CommandError as exc:
                 self.get_logger().error(f"jaw command refused: {exc}", throttle_duration_sec=1.0)
                 return

@@ -1,4 +1,4 @@
-"""Bring-up helpers for running the regrasp with the simulator's arm and bar but the jaw torques
+"""Bring-up helpers for running the regrasp with the simulator's arm and bar but the jaw commands
 routed through the Dynamixel driver and the emulated MX-106 bus (`--hardware-gripper emulated`).
 
     gripper_driver ─/gripper_controller/commands─▶ DynamixelGripperNode ─pty─▶ EmulatedGripperBus
@@ -9,7 +9,10 @@ routed through the Dynamixel driver and the emulated MX-106 bus (`--hardware-gri
 
 The simulator's jaw command topic is remapped to SIM_GRIPPER_COMMANDS (SIM_REMAP_ARGS), so the only
 path from the controller to the simulated jaws goes through the driver's register writes on the
-bus. ROS-free; the nodes around it (driver and bridge) are put together by
+bus. Both jaw command topics carry the jaw joints' efforts [F_left, F_right] in N (each pad's
+force along its prismatic joint, positive closes): the driver's input, and on the simulator's
+topic what the emulated motors' torques press the pads with (torque / jaws.lever_arm,
+regrasp_common.jaws). ROS-free; the nodes around it (driver and bridge) are put together by
 regrasp_hardware.emulated_gripper_rig.
 """
 
@@ -19,6 +22,7 @@ import math
 import threading
 from typing import Callable
 
+from regrasp_common.jaws import pad_force
 from regrasp_common.sections.jaws import Jaws
 from regrasp_hardware.dynamixel import control_table as ct
 from regrasp_hardware.dynamixel.calibration import CurrentTorqueCalibration
@@ -40,9 +44,10 @@ EMULATED_KEEPALIVE_RATE = 25.0  # Hz: at most ~50 ms between packets, under the 
 class EmulatedGripperBus:
     """The two jaw servos of `hw` (a Hardware section) on an emulated bus, started in a thread.
 
-    `port` is the pty path to give the driver. Goal-current listeners get [tau_left, tau_right]
-    (N m, positive closes): the torque the emulated motors produce, through the same calibration
-    table and direction signs the driver uses, so the round trip is the driver's quantisation only.
+    `port` is the pty path to give the driver. Goal-current listeners get [F_left, F_right] (N,
+    positive closes, the jaw joints' efforts: `jaw_efforts`): the pad forces of the torque the
+    emulated motors produce, through the same calibration table, direction signs and lever arm the
+    driver uses, so the round trip is the driver's quantisation only.
     """
 
     def __init__(self, hw, jaws=None):
@@ -76,6 +81,7 @@ class EmulatedGripperBus:
         return self.bus.port
 
     def add_goal_listener(self, fn: Callable[[list[float]], None]) -> None:
+        """`fn(efforts)` after each write that may change the motors' output (N, `jaw_efforts`)."""
         self._listeners.append(fn)
 
     def jaw_torques(self) -> list[float]:
@@ -90,6 +96,11 @@ class EmulatedGripperBus:
                 )
                 out.append(self.calibration.torque_for_current(amps))
         return out
+
+    def jaw_efforts(self) -> list[float]:
+        """Each jaw's pad force now (N, the jaw joint's effort, positive closes): the motor's
+        torque / jaws.lever_arm, what the simulated jaws are driven with."""
+        return [pad_force(t, self.jaws.lever_arm) for t in self.jaw_torques()]
 
     def feed_jaw_motion(self, position: list[float], velocity: list[float]) -> None:
         """Jaw joint positions (m) and velocities (m/s) of the simulator -> the servos'
@@ -117,6 +128,6 @@ class EmulatedGripperBus:
                 or t.address == ct.TORQUE_ENABLE.address
             )
         ):
-            torques = self.jaw_torques()
+            efforts = self.jaw_efforts()
             for fn in self._listeners:
-                fn(torques)
+                fn(efforts)

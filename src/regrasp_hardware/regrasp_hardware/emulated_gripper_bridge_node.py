@@ -1,12 +1,14 @@
 """EmulatedGripperBridgeNode: closes the loop between the emulated MX-106 bus and the simulator.
 
 - Each goal-current write the driver makes on the emulated bus -> the motors' torques through the
-  calibration -> std_msgs/Float64MultiArray on `sim_commands_topic` (the simulator's remapped jaw
-  command topic), so the simulated jaws feel what the servos would produce.
+  calibration -> the pads' forces (torque / jaws.lever_arm: the jaw joints' efforts, N, the unit
+  of gripper_controller/commands) -> std_msgs/Float64MultiArray on `sim_commands_topic` (the
+  simulator's remapped jaw command topic), so the simulated jaws feel what the servos would
+  produce.
 - The simulator's /joint_states (jaw joints only) -> the emulated servos' Present Position/Velocity,
   so the driver reads the simulated jaws back over the bus.
 - When the bus has been quiet for KEEPALIVE_S of wall time (the driver died, the bus went silent or
-  away), every simulator joint state also brings the motors' present torques: a motor keeps
+  away), every simulator joint state also brings the motors' present pad forces: a motor keeps
   producing its torque whether or not anyone talks to it, and the simulated jaws feel that (not the
   simulator's own hold on silence).
 Only for the emulated demo and tests; in-process with an EmulatedGripperBus (its callbacks run on
@@ -25,7 +27,7 @@ from regrasp_common import topics
 from regrasp_common.qos import CONTROL
 from regrasp_hardware.emulated_gripper import SIM_GRIPPER_COMMANDS, EmulatedGripperBus
 
-# Wall time without a goal write after which each simulator joint state brings the motors' torques
+# Wall time without a goal write after which each simulator joint state brings the motors' forces
 # (the simulator's lockstep_timeout: shorter would put extra jaw commands into a slow lockstep).
 KEEPALIVE_S = 0.5
 
@@ -48,13 +50,13 @@ class EmulatedGripperBridgeNode(Node):
         self._last_goal = time.monotonic()
         emulated.add_goal_listener(self._on_goal)
 
-    def _on_goal(self, torques: list[float]) -> None:
+    def _on_goal(self, efforts: list[float]) -> None:
         # Runs on the emulator's thread, which may still answer the driver's last writes
         # (torque off at shutdown) after this node is closed.
         if self._closed:
             return
         self._last_goal = time.monotonic()
-        self.sim_pub.publish(Float64MultiArray(data=[float(t) for t in torques]))
+        self.sim_pub.publish(Float64MultiArray(data=[float(f) for f in efforts]))
 
     def close(self) -> None:
         self._closed = True
@@ -70,5 +72,5 @@ class EmulatedGripperBridgeNode(Node):
         ]
         self.emulated.feed_jaw_motion(pos, vel)
         if not self._closed and time.monotonic() - self._last_goal > KEEPALIVE_S:
-            torques = self.emulated.jaw_torques()
-            self.sim_pub.publish(Float64MultiArray(data=[float(t) for t in torques]))
+            efforts = self.emulated.jaw_efforts()
+            self.sim_pub.publish(Float64MultiArray(data=[float(f) for f in efforts]))

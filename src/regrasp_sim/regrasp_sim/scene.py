@@ -4,7 +4,8 @@ camera.
     scene = Scene(bar, friction, sim, camera)      # regrasp_common.sections dataclasses
     scene.reset(y=0.05)                            # bar in the closed jaws, arm at its start pose
     scene.set_arm_command([0.0, 0.0, 0.0])         # rad/s (velocity interface) or N m (effort)
-    scene.set_jaw_torques([0.2, 0.2])              # N m per jaw servo, positive closes
+    scene.set_jaw_efforts([4.0, 4.0])              # N per jaw joint (pad force), positive closes
+    scene.set_jaw_torques([0.2, 0.2])              # or N m per jaw servo, the same with 5 cm
     scene.step_period()                            # one control period of fixed physics steps
     scene.joint_state(); scene.ground_truth(); scene.render()
 
@@ -17,7 +18,9 @@ Physics choices (measured; the measurements are in docs/sim.md, "Physics"):
   coefficient for sticking and sliding, so the pads switch to nu while the bar slips faster than
   sim.slip_speed_threshold and to mu below it. Pyramid friction (enableConeFriction=0) so all of it
   acts along the bar; restitution 0, no damping on any body.
-- f_N is the paper's normal force; each jaw presses with f_N / 2 = torque / lever arm.
+- f_N is the paper's normal force; each jaw presses with f_N / 2 = torque / lever arm. A jaw
+  command on the topic is that pad force (N, the prismatic joint's effort); the simulated servo
+  applies torque = force * jaws.lever_arm (regrasp_common.jaws), clamped to jaws.torque_limit.
 - the bar's guide is a prismatic constraint from the gripper's contact frame to the bar: it follows
   the gripper's horizontal place and keeps the bar on the gripper's z axis, free along it.
 - every reset rebuilds the world, so that a run is repeatable for given commands.
@@ -58,7 +61,7 @@ from regrasp_common.imperfections import (
     draw_world,
     jaw_spec,
 )
-from regrasp_common.jaws import jaw_torque, normal_force_of, pad_force
+from regrasp_common.jaws import jaw_torque, normal_force_of, pad_force, pad_torque
 from regrasp_common.physics import G
 from regrasp_common.spec import check_choices
 from regrasp_description import (
@@ -546,6 +549,13 @@ class Scene:
         self._arm_holding = False
         self._last_arm_cmd_time = self.time
 
+    def set_jaw_efforts(self, values) -> None:
+        """[F_left, F_right] jaw joint efforts, N: each pad's force along its prismatic joint,
+        positive closes (gripper_controller/commands). The servo's torque is F * jaws.lever_arm,
+        clamped to the torque limit (set_jaw_torques); raises CommandError, keeps the last good."""
+        arr = _check_values("gripper command", values, 2)
+        self.set_jaw_torques([pad_torque(f, self.jaws.lever_arm) for f in arr])
+
     def set_jaw_torques(self, values) -> None:
         """[tau_left, tau_right] servo torques, N m, positive closes; clamped to the torque
         limit."""
@@ -690,9 +700,9 @@ class Scene:
             )
             tau = np.full(2, min(jaw_torque(f_n, self.jaws.lever_arm), self.jaws.torque_limit))
         self._jaw_applied = tau
-        force = tau / self.jaws.lever_arm
+        force = [pad_force(t, self.jaws.lever_arm) for t in tau]
         pb.setJointMotorControlArray(
-            h.arm, h.jaw_idx, pb.TORQUE_CONTROL, forces=force.tolist(), physicsClientId=c
+            h.arm, h.jaw_idx, pb.TORQUE_CONTROL, forces=force, physicsClientId=c
         )
         # Bullet has one friction coefficient: nu while the bar slips, mu while it sticks.
         # (Out of contact the pads' coefficient does not matter: no contact query per step.)

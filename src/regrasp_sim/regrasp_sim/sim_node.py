@@ -2,9 +2,11 @@
 
 Publishes /clock, /joint_states, /camera/image_raw + /camera/camera_info (every camera period, after
 camera.latency) and /sim/ground_truth (evaluation only); takes /arm_controller/commands and
-/gripper_controller/commands (std_msgs/Float64MultiArray, forward-command convention) and serves
-/sim/reset. Lockstep (sim.lockstep): one control period is stepped once a new message arrived on
-both command topics since the last step, or sim.lockstep_timeout of wall time passed. A command
+/gripper_controller/commands (std_msgs/Float64MultiArray, forward-command convention: joint
+velocities or torques of the arm; the jaw joints' efforts [F_left, F_right] in N, each pad's force
+along its prismatic joint, which the simulated servos turn into torque = F * jaws.lever_arm) and
+serves /sim/reset. Lockstep (sim.lockstep): one control period is stepped once a new message arrived
+on both command topics since the last step, or sim.lockstep_timeout of wall time passed. A command
 topic that has spoken and then stayed silent for a whole lockstep_timeout is taken as dead (its node
 crashed): the lockstep stops waiting for it until it speaks again, so the rest of the loop (and sim
 time, which the others' watchdogs run on) keeps its pace instead of one period per timeout. When
@@ -207,7 +209,7 @@ class SimNode(Node):
 
     def _on_gripper(self, msg: Float64MultiArray) -> None:
         try:
-            self.scene.set_jaw_torques(msg.data)
+            self.scene.set_jaw_efforts(msg.data)
         except CommandError as exc:
             self.get_logger().error(
                 f"{topics.GRIPPER_COMMANDS} rejected, last good command stands: {exc}"

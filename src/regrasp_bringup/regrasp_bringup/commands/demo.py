@@ -99,7 +99,7 @@ def add_arguments(p) -> None:
         "--hardware-gripper",
         choices=("none", "emulated"),
         default="none",
-        help="emulated: jaw torques go through the Dynamixel driver and an emulated bus",
+        help="emulated: jaw commands go through the Dynamixel driver and an emulated bus",
     )
     p.add_argument(
         "--namespace",

@@ -1,4 +1,4 @@
-"""The jaws' actuators: one section for every node that turns a jaw torque into a pad force (the
+"""The jaws' actuators: one section for every node between a jaw torque and a pad force (the
 simulator, the gripper torque driver, the Dynamixel driver and its emulator)."""
 
 from __future__ import annotations

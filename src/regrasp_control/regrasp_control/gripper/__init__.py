@@ -1,5 +1,5 @@
-"""Gripper side of the loop, ROS-free: normal force to jaw torques, actuator limits, hold on
-silence."""
+"""Gripper side of the loop, ROS-free: normal force to jaw forces and torques, actuator limits, hold
+on silence."""
 
 from regrasp_control.gripper.hold import ForceHold
 from regrasp_control.gripper.torque import JawDrive, JawTorques

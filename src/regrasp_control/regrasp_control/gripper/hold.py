@@ -3,7 +3,7 @@ silence.
 
 The command topic carries no promise of the next message (forward_command_controller's users' oldest
 complaint). ForceHold remembers the last accepted command; once no command has come for `timeout`
-it reports that it is holding, and the driver keeps sending the same clamping torques. Only a new
+it reports that it is holding, and the driver keeps sending the same clamping forces. Only a new
 valid command changes the force, including a command of 0 N: letting go is always an explicit act.
 With a `safe_force` (the catch force or more), the hold on silence clamps with at least that force:
 the commander may have died while it asked for little (f_min with the bar in flight, a low force
@@ -48,8 +48,8 @@ class ForceHold:
         return self._last_time is not None and (now - self._last_time) > self.timeout
 
     def held(self, now: float) -> JawTorques | None:
-        """The torques to keep sending while silent (the last accepted ones, raised to the safe
-        force unless they were an explicit 0 N), else None."""
+        """The jaw forces and torques to keep sending while silent (the last accepted ones, raised
+        to the safe force unless they were an explicit 0 N), else None."""
         if not self.silent(now):
             return None
         return self._safe if self._safe is not None else self.last

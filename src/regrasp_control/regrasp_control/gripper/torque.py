@@ -1,11 +1,13 @@
-"""The paper's normal force f_N to the torques of the two jaw actuators.
+"""The paper's normal force f_N to the two jaws' efforts (pad forces) and actuator torques.
 
 f_N is the total normal force (docs/architecture.md): friction can give mu * f_N, and each of the
-two jaws presses with f_N / 2. A jaw is a finger on an actuator's shaft; the pad touches the bar at
-`lever_arm` from the shaft's axis, so the torque that presses the pad with F is tau = F * lever_arm.
-A positive torque closes the jaw. The actuator gives at most `torque_limit`; above that the command
-is clamped and reported as saturated. A force that is not a number or negative cannot be meant: it
-is refused (ValueError naming it), never turned into an opening torque.
+two jaws presses with F = f_N / 2. That pad force, along the prismatic jaw joint's axis (N,
+positive closes), is the jaw's effort: what goes on gripper_controller/commands. A jaw is a finger
+on an actuator's shaft; the pad touches the bar at `lever_arm` from the shaft's axis, so the torque
+that presses the pad with F is tau = F * lever_arm (regrasp_common.jaws). The actuator gives at
+most `torque_limit`, a pad force of at most torque_limit / lever_arm (`force_limit`); above that the
+command is clamped and reported as saturated. A force that is not a number or negative cannot be
+meant: it is refused (ValueError naming it), never turned into an opening force.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from regrasp_common.jaws import jaw_torque, normal_force_of
+from regrasp_common.jaws import jaw_force, normal_force_of_pad, pad_force, pad_torque
 
 
 @dataclass(frozen=True)
@@ -21,8 +23,11 @@ class JawTorques:
     """What the driver sends for one normal force command."""
 
     commanded_force: float  # f_N asked, N
-    applied_force: float  # f_N the clamped torques give, N
-    torques: tuple[float, float]  # [left, right], N m, positive closes
+    applied_force: float  # f_N the clamped forces give, N
+    # [left, right] pad forces along the jaw joints, N, positive closes: the jaws' efforts, what
+    # gripper_controller/commands carries
+    forces: tuple[float, float]
+    torques: tuple[float, float]  # [left, right] on the actuators, N m: forces * lever_arm
     saturated: bool  # the actuator limit cut the command
 
 
@@ -40,9 +45,14 @@ class JawDrive:
                 raise ValueError(f"JawDrive.{name} must be a positive finite number, got {v!r}")
 
     @property
+    def force_limit(self) -> float:
+        """The torque limit as a limit of each jaw's pad force (N, the joint's effort)."""
+        return pad_force(self.torque_limit, self.lever_arm)
+
+    @property
     def max_normal_force(self) -> float:
         """The largest f_N the two actuators can give."""
-        return normal_force_of(self.torque_limit, self.lever_arm)
+        return normal_force_of_pad(self.force_limit)
 
     def torques_for(self, normal_force: float) -> JawTorques:
         f = normal_force
@@ -50,7 +60,10 @@ class JawDrive:
             raise ValueError(f"normal force must be a finite number of newtons, got {f!r}")
         if f < 0.0:
             raise ValueError(f"normal force must be >= 0 N (jaws can only press), got {f!r} N")
-        tau = jaw_torque(f, self.lever_arm)
-        saturated = tau > self.torque_limit
-        tau = min(tau, self.torque_limit)
-        return JawTorques(float(f), normal_force_of(tau, self.lever_arm), (tau, tau), saturated)
+        force = jaw_force(f)
+        saturated = force > self.force_limit
+        force = min(force, self.force_limit)
+        tau = pad_torque(force, self.lever_arm)
+        return JawTorques(
+            float(f), normal_force_of_pad(force), (force, force), (tau, tau), saturated
+        )

@@ -1,5 +1,8 @@
-"""The gripper driver's core, ROS-free: jaw torque commands in, goal currents out, jaw states back,
-and the safe state machine.
+"""The gripper driver's core, ROS-free: jaw commands in (the joints' efforts, N, as
+gripper_controller/commands carries them: set_efforts; or the servos' torques, N m: set_command),
+goal currents out, jaw states back, and the safe state machine. A jaw's effort F (its pad's force
+along the prismatic joint, positive closes) is the torque F * lever_arm on its servo
+(regrasp_common.jaws), and that torque the current through the calibration table.
 
 States: CLOSED -> (start) -> RUNNING -> FAULT -> (reset) -> RUNNING; close() -> CLOSED.
 - start(): per servo, with torque off: Bus Watchdog 0 (clears an old trip), Operating Mode 0
@@ -28,7 +31,7 @@ import time
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
-from regrasp_common.jaws import jaw_torque, pad_force
+from regrasp_common.jaws import jaw_torque, pad_force, pad_torque
 from regrasp_common.sections.jaws import Jaws
 from regrasp_hardware.dynamixel import control_table as ct
 from regrasp_hardware.dynamixel.bus import (
@@ -216,6 +219,17 @@ class GripperDriverCore:
         self.start()
 
     # -- commands ---------------------------------------------------------------------------
+    def set_efforts(self, efforts: Sequence[float], now: float) -> None:
+        """[F_left, F_right] N, the jaw joints' efforts (each pad's force along its joint,
+        positive closes: gripper_controller/commands), as the servos' torques F * lever_arm
+        (set_command). Refused in FAULT or when malformed; the last good command stands."""
+        f = list(efforts)
+        if len(f) != 2:
+            raise CommandError(f"jaw command needs 2 efforts [left, right] in N, got {len(f)}: {f}")
+        if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in f):
+            raise CommandError(f"jaw command has a non-finite effort (N): {f}")
+        self.set_command([pad_torque(v, self.s.lever_arm) for v in f], now)
+
     def set_command(self, torques: Sequence[float], now: float) -> None:
         """[tau_left, tau_right] N m, positive closes. Refused in FAULT or when malformed."""
         t = list(torques)
