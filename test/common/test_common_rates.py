@@ -67,3 +67,24 @@ def test_repeats_report_once_per_period_with_the_count_since_the_last_report():
     assert r.count(0.0) and r.since_report == 1
     assert not any(r.count(0.001 * k) for k in range(1, 500))
     assert r.count(1.0) and r.since_report == 500 and r.total == 501
+
+
+def test_real_time_renders_the_camera_in_a_process_of_its_own_and_lockstep_does_not():
+    from regrasp_bringup.graph import node_parameters
+    from regrasp_common.sections.sim import Sim
+
+    assert node_parameters("sim", "planar3", None, real_time=True)["sim.render_worker"] is True
+    assert "sim.render_worker" not in node_parameters("sim", "planar3", None, real_time=False)
+    assert Sim().render_worker is False
+
+
+def test_the_real_time_factor_counts_the_periods_stepped_not_the_stamps():
+    """On the wall clock the stamps jump over the lag the simulator skips: 2 s of wall time in
+    which it stepped 1.5 s is a factor of 0.75, whatever the stamps say."""
+    import math
+
+    from regrasp_bringup.session import stepped_real_time_factor
+
+    assert stepped_real_time_factor([(10.0, 3.0), (11.0, 3.7), (12.0, 4.5)]) == 0.75
+    assert math.isnan(stepped_real_time_factor([(10.0, 3.0)]))
+    assert math.isnan(stepped_real_time_factor([]))

@@ -133,7 +133,7 @@ def arm_of(config_path: str | Path, arm: str | None) -> str:
     return arm
 
 
-# Ground truth is for the observer and the recorder only: in real time 200 Hz of it (a drop, a
+# Ground truth is for the observer and the recorder only: in real time 100 Hz of it (a drop, a
 # change of in_jaws, goes out at once), not one message per control period.
 REAL_TIME_GROUND_TRUTH_RATE = 100.0
 # The gripper driver's hold stream: in lockstep it must send every period (the simulator waits for
@@ -153,6 +153,7 @@ def real_time_parameters(name: str) -> dict[str, Any]:
                 "sim.wall_clock": True,
                 "sim.real_time_factor": 1.0,
                 "sim.ground_truth_rate": REAL_TIME_GROUND_TRUTH_RATE,
+                "sim.render_worker": True,
             }
         )
     if name == "tracker":

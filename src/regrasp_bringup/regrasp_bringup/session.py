@@ -102,12 +102,29 @@ class SessionResult:
     dropped: bool
     at_rest: bool
     sim_time_s: float  # sim time from goal to result
-    wall_time_s: float
+    wall_time_s: float  # wall time from goal to result
+    # the simulator's stepped sim time over wall time from the reset to the end of the watch
+    stepped_real_time_factor: float = math.nan
     phases: list[dict] = field(default_factory=list)
     faults: list[dict] = field(default_factory=list)  # injected: what, when (sim time), phase
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
+
+
+# The simulator's diagnostics task (sim_node: diagnostics.add("simulation", ...)).
+SIM_STATUS = "sim: simulation"
+
+
+def stepped_real_time_factor(samples) -> float:
+    """Sim time the simulator stepped over the wall time it took, from its diagnostics samples
+    (monotonic time of arrival, stepped_s), oldest first: on the wall clock the stamps follow
+    the system time and jump over the lag the simulator skips, so they alone would always say 1.
+    nan with fewer than two samples."""
+    if len(samples) < 2:
+        return math.nan
+    (w0, s0), (w1, s1) = samples[0], samples[-1]
+    return (s1 - s0) / (w1 - w0) if w1 > w0 else math.nan
 
 
 class RegraspSession:
@@ -234,6 +251,15 @@ class RegraspSession:
         self.client.create_subscription(
             GripperDriverStatus, topics.GRIPPER_DRIVER_STATUS, self._on_driver_status, 10
         )
+        from diagnostic_msgs.msg import DiagnosticArray
+
+        from regrasp_common.diagnostics import namespace_prefix
+
+        self._sim_status_name = namespace_prefix(self.namespace) + SIM_STATUS
+        self.sim_samples: list[tuple[float, float]] = []  # stepped_real_time_factor's
+        self.client.create_subscription(
+            DiagnosticArray, topics.DIAGNOSTICS, self._on_diagnostics, 10
+        )
         self.reset_client = self.client.create_client(ResetSim, topics.SIM_RESET)
         self.action = ActionClient(self.client, Regrasp, topics.REGRASP_ACTION)
         self._closed = False
@@ -292,6 +318,16 @@ class RegraspSession:
         self.ground_truth = msg
         if not msg.in_jaws:
             self.left_jaws = True
+
+    def _on_diagnostics(self, msg) -> None:
+        for st in msg.status:
+            if st.name == self._sim_status_name:
+                kv = {v.key: v.value for v in st.values}
+                try:
+                    sample = (time.monotonic(), float(kv["stepped_s"]))
+                except (KeyError, ValueError):
+                    return
+                self.sim_samples.append(sample)
 
     def _on_driver_status(self, msg) -> None:
         self.driver_status = msg
@@ -397,6 +433,7 @@ class RegraspSession:
         held before the goal (idle_start, idle_end) and from the goal to the result (goal,
         result)."""
         self.reset(y0)
+        first_sample = len(self.sim_samples)  # the real-time factor from here to the end
         self.spin_sim(0.02)
         self.wait_tracking()
         if budget is not None:
@@ -425,10 +462,10 @@ class RegraspSession:
                 reason=self.injector.orphan_reason(),
             )
         t1 = self.sim_time()
+        wall = time.monotonic() - wall0  # goal to result, as t1 - t0
         if budget is not None:
             budget.mark("result")
         self.spin_sim(settle_s)
-        wall = time.monotonic() - wall0
         gt = self.ground_truth
         dropped = not gt.in_jaws or self.left_jaws
         at_rest = abs(gt.y_dot) <= SIM_REST_SPEED
@@ -463,6 +500,7 @@ class RegraspSession:
             at_rest=at_rest,
             sim_time_s=t1 - t0,
             wall_time_s=wall,
+            stepped_real_time_factor=stepped_real_time_factor(self.sim_samples[first_sample:]),
             phases=[dict(p) for p in self.phase_log],
             faults=[dict(e) for e in self.injector.events],
         )

@@ -399,6 +399,18 @@ class Scene:
             else None
         )
         self._frames: list[CameraFrame] = []
+        # scene_kwargs: what a render worker needs to build this scene's twin (render_worker.py)
+        self.scene_kwargs = dict(
+            bar=bar,
+            friction=friction,
+            sim=sim,
+            camera=camera,
+            jaws=self.jaws,
+            realism=realism,
+            accel_limit=accel_limit,
+        )
+        self._worker = None  # a render_worker.RenderWorker: exposures rendered in another process
+        self._pending_frame: tuple[float, float] | None = None  # (stamp, y) of the worker's frame
         self._next_exposure = 0  # index k of the next exposure
         self._next_exposure_step = 0
         self._cid = pb.connect(pb.DIRECT)
@@ -527,12 +539,26 @@ class Scene:
         self._last_arm_cmd_time = -math.inf
         self._last_jaw_cmd_time = -math.inf
         self._jaw_holding = False
+        self._collect_frame()  # a frame of the world before the reset: dropped with the others
         self._frames = []
         self._next_exposure = 0
         self._next_exposure_step = self._blur_steps
         self._expose_due()
 
+    def render_in_worker(self, worker) -> None:
+        """Render every later exposure in `worker` (a render_worker.RenderWorker built from
+        `scene_kwargs` and `noise_state()`): the same frames, the render's CPU off this process.
+        The scene closes it."""
+        self._worker = worker
+
+    def noise_state(self) -> dict:
+        """Where the pixel noise's stream stands (a render worker goes on from there)."""
+        return self._rng.bit_generator.state
+
     def close(self) -> None:
+        if self._worker is not None:
+            self._worker.close()
+            self._worker = None
         if self._cid >= 0:
             pb.disconnect(self._cid)
             self._cid = -1
@@ -722,16 +748,53 @@ class Scene:
         sch = self.schedule
         if sch is None or self._steps < self._next_exposure_step:
             return
-        frame = self.render()
-        if self._blur_steps:  # the exposure started that much before the state it shows
-            frame.stamp -= self._blur_steps * self.sim.physics_dt
-        self._frames.append(frame)
+        # the exposure started that much before the state it shows
+        stamp = self.time - self._blur_steps * self.sim.physics_dt
+        if self._worker is not None:
+            self._collect_frame()  # one frame at a time in the worker
+            self._worker.request(self.render_poses())
+            self._pending_frame = (stamp, self._y_and_rate()[0])
+        else:
+            frame = self.render()
+            frame.stamp = stamp
+            self._frames.append(frame)
         # Several exposures may round to one step (a camera as fast as the physics): one frame.
         self._next_exposure = sch.first_exposure_at_or_after(self._steps + 1 - self._blur_steps)
         self._next_exposure_step = sch.exposure_step(self._next_exposure) + self._blur_steps
 
-    def take_frames(self) -> list[CameraFrame]:
-        """The frames exposed since the last call, oldest first (stamp: scene time of exposure)."""
+    def render_poses(self) -> tuple:
+        """What a render needs of the world: the movable joints' positions (the arm's and the
+        jaws', in pybullet's order), the bar's base position and orientation."""
+        c, h = self._cid, self.h
+        pos, orn = pb.getBasePositionAndOrientation(h.bar, physicsClientId=c)
+        states = pb.getJointStates(h.arm, h.movable_idx, physicsClientId=c)
+        return tuple(s[0] for s in states), pos, orn
+
+    def set_render_poses(self, poses: tuple) -> None:
+        """The world as `render_poses()` gave it (a render worker's twin scene; no velocities)."""
+        joints, pos, orn = poses
+        c, h = self._cid, self.h
+        for i, q in zip(h.movable_idx, joints, strict=True):
+            pb.resetJointState(h.arm, i, q, 0.0, physicsClientId=c)
+        pb.resetBasePositionAndOrientation(h.bar, pos, orn, physicsClientId=c)
+
+    def _collect_frame(self, wait: bool = True) -> None:
+        """The worker's pending frame into the exposed ones (`wait` False: only if it is
+        rendered already; else it goes with a later period's frames)."""
+        if self._pending_frame is not None and (wait or self._worker.ready()):
+            image, (top, bottom, contact) = self._worker.collect()
+            markers = MarkerPixels(top, bottom, contact)
+            stamp, y = self._pending_frame
+            self._pending_frame = None
+            self._frames.append(CameraFrame(image, stamp, markers, y))
+
+    def take_frames(self, wait: bool = False) -> list[CameraFrame]:
+        """The frames exposed since the last call, oldest first (stamp: scene time of exposure).
+
+        With a render worker, a frame still rendering comes with a later call: the simulator's
+        loop does not wait for the other core (at most one period late, on the wall clock only),
+        unless `wait`."""
+        self._collect_frame(wait=wait)
         frames, self._frames = self._frames, []
         return frames
 

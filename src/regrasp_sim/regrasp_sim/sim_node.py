@@ -93,6 +93,11 @@ class SimNode(Node):
             realism=self.realism,
             accel_limit=math.inf if accel_limit is None else accel_limit,
         )
+        if self.sim.render_worker and self.camera.enabled:
+            from regrasp_sim.render_worker import RenderWorker
+
+            scene = self.scene
+            scene.render_in_worker(RenderWorker(scene.scene_kwargs, scene.noise_state()))
         # in lockstep the simulator waits for the tracker, whose time is then free: add it here
         self.camera_imperfections = CameraImperfections(
             spec, self.sim.seed, tracker_time=self.sim.lockstep
@@ -122,6 +127,7 @@ class SimNode(Node):
         # Sim time stays monotonic across resets (a reset restarts the scene's own clock at 0).
         self._time_base = 0.0
         self._periods = 0
+        self._stepped = 0  # periods stepped since the start (no reset sets it back)
         self._last_in_jaws: bool | None = None  # of the last ground truth sent (None: none yet)
         rate = self.sim.ground_truth_rate  # periods per ground truth message (0 Hz: every one)
         self._truth_every = max(1, round(1.0 / (rate * self.sim.control_period))) if rate else 1
@@ -300,6 +306,8 @@ class SimNode(Node):
         values = {
             "sim_time_s": self.sim_time,
             "periods_since_reset": self._periods,
+            # sim time stepped since the start, skipped lag not counted (the real-time factor)
+            "stepped_s": self._stepped * self.sim.control_period,
             "lockstep": self.sim.lockstep,
             "dead_command_topics": ", ".join(dead),
             "skipped_s": self.skipped,
@@ -316,6 +324,7 @@ class SimNode(Node):
         self._arm_new = self._gripper_new = False
         self.scene.step_period()
         self._periods += 1
+        self._stepped += 1
         self._last_step_wall = time.monotonic()
         self._publish_state()
 

@@ -287,6 +287,16 @@ def _start_nodes(
     return launcher
 
 
+def real_time_factor(result) -> float | None:
+    """Sim time stepped over wall time: from the simulator's diagnostics over the run (reset to
+    the end of the watch: on the wall clock its stamps jump over the lag it skips), else sim time
+    over wall time from the goal to the result."""
+    f = result.stepped_real_time_factor
+    if math.isfinite(f):
+        return f
+    return result.sim_time_s / result.wall_time_s if result.wall_time_s > 0 else None
+
+
 def timing_line(timing: dict) -> str:
     """The timing of a run in one line (what the demo prints)."""
 
@@ -456,12 +466,9 @@ def run(args) -> int:
                 "regrasp_time_s": summary.get("regrasp_time_s", result.sim_time_s),
                 "wall_time_s": result.wall_time_s,
                 "faults": result.faults,
-                "real_time_factor": result.sim_time_s / result.wall_time_s
-                if result.wall_time_s > 0
-                else None,
+                "real_time_factor": real_time_factor(result),
             }
         )
-        # Sim time over wall time across the regrasp (goal to result).
         summary.setdefault("timing", {})["real_time_factor"] = summary["real_time_factor"]
     else:
         summary.update({"success": False, "reason": failure})

@@ -76,6 +76,13 @@ class Sim:
         "(the other nodes run with use_sim_time false). Needs lockstep false",
         default=False,
     )
+    render_worker: bool = spec(
+        "Render the camera's exposures in a process of its own (the same frames; the render's "
+        "CPU, a fifth of a core at 200 Hz, off the simulator's process, as a real camera costs the "
+        "robot's computer nothing for its exposure). Real time sets it; lockstep renders in the "
+        "simulator's process",
+        default=False,
+    )
     ground_truth_rate: float = spec(
         "Rate of the ground truth topic (for judging and reports, never for control); 0: every "
         "control period. A change of in_jaws goes out at once whatever the rate. Real time sets "

@@ -1,0 +1,143 @@
+"""The simulated camera's renders in a process of their own (real time).
+
+A render is the simulator's largest cost on the wall clock after the physics (TinyRenderer, about
+0.6-0.9 ms a frame here, a fifth of a core at 200 Hz), and PyBullet holds the GIL through it, so a
+thread cannot take it off the loop's core. A real camera costs the robot's computer nothing for
+its exposure; this worker gives the simulated one the same shape: it holds a second Scene built
+from the same sections (the same URDFs, camera, jaws and seed), and at each exposure the
+simulator sends it the bodies' poses (a few dozen floats) and goes on stepping the physics while
+the other core renders; the frame is collected when it is rendered, at the first period's end that
+finds it done (the same period's when the render is quicker than the rest of the period's
+physics, else the next one's: on the wall clock a frame may leave up to a period later than the
+camera's latency says).
+
+A frame is the one the simulator's own Scene.render() gives for the same poses, pixel for pixel
+(the pixel noise too: the worker's Scene takes over the parent's noise stream where it stands,
+and nothing else draws from that stream). Lockstep runs render in the simulator's process: one
+process, nothing to wait for.
+
+The worker ends when its pipe closes (the simulator stopped or died) and ignores SIGINT, which
+belongs to its parent.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+from multiprocessing.connection import Connection
+
+import numpy as np
+
+# Seconds the simulator waits for its worker to start (a spawned interpreter, pybullet, a Scene)
+# and for one frame; past them the worker is taken for dead.
+START_TIMEOUT_S = 60.0
+FRAME_TIMEOUT_S = 5.0
+
+
+class RenderWorkerError(RuntimeError):
+    """The render worker died or did not answer."""
+
+
+def _serve(conn: Connection) -> None:
+    """The worker's loop: a Scene of its own (its sections the first message), one frame per
+    request."""
+    from regrasp_sim.scene import Scene
+
+    try:
+        scene_kwargs, noise_state = conn.recv()
+    except EOFError:
+        return
+    scene = Scene(**scene_kwargs)
+    scene._rng.bit_generator.state = noise_state  # the pixel noise goes on where the parent's was
+    try:
+        scene.reset(scene_kwargs["bar"].length / 2.0)
+        conn.send(("ready", scene.cam.height, scene.cam.width))
+        while True:
+            try:
+                poses = conn.recv()
+            except EOFError:
+                return
+            if poses is None:
+                return
+            scene.set_render_poses(poses)
+            frame = scene.render()
+            m = frame.markers
+            conn.send((m.top, m.bottom, m.contact))
+            conn.send_bytes(memoryview(np.ascontiguousarray(frame.image)).cast("B"))
+    finally:
+        scene.close()
+
+
+class RenderWorker:
+    """The parent's end: `request(poses)` (Scene.render_poses()) starts a frame, `collect()`
+    waits for it: (image, (top, bottom, contact) marker pixels)."""
+
+    def __init__(self, scene_kwargs: dict, noise_state: dict):
+        # A fresh interpreter (no fork of a process holding DDS threads; multiprocessing's spawn
+        # would import the parent's __main__ again), talking over a socket pair.
+        mine, theirs = socket.socketpair()
+        self._proc = subprocess.Popen(
+            [sys.executable, "-m", "regrasp_sim.render_worker", str(theirs.fileno())],
+            pass_fds=(theirs.fileno(),),
+            stdin=subprocess.DEVNULL,
+            preexec_fn=_ignore_sigint,
+        )
+        theirs.close()
+        self._conn = Connection(mine.detach())
+        self.pending = False
+        self._conn.send((scene_kwargs, noise_state))
+        msg = self._recv(START_TIMEOUT_S, "start")
+        _, self.height, self.width = msg
+
+    def _recv(self, timeout: float, what: str):
+        if not self._conn.poll(timeout):
+            raise RenderWorkerError(f"render worker: no {what} within {timeout} s")
+        try:
+            return self._conn.recv()
+        except EOFError as exc:
+            raise RenderWorkerError(f"render worker died ({what})") from exc
+
+    def request(self, poses: tuple) -> None:
+        if self.pending:
+            raise RenderWorkerError("render worker: a frame is already pending")
+        self._conn.send(poses)
+        self.pending = True
+
+    def ready(self) -> bool:
+        """The pending frame is rendered (collect() will not wait for it)."""
+        return self.pending and self._conn.poll(0)
+
+    def collect(self):
+        top, bottom, contact = self._recv(FRAME_TIMEOUT_S, "frame")
+        try:
+            data = self._conn.recv_bytes()
+        except EOFError as exc:
+            raise RenderWorkerError("render worker died (frame)") from exc
+        self.pending = False
+        image = np.frombuffer(data, dtype=np.uint8).reshape(self.height, self.width, 3)
+        return image, (top, bottom, contact)
+
+    def close(self) -> None:
+        try:
+            self._conn.send(None)
+        except (BrokenPipeError, OSError):
+            pass
+        self._conn.close()
+        try:
+            self._proc.wait(timeout=2.0)
+        except subprocess.TimeoutExpired:
+            self._proc.kill()
+            self._proc.wait(timeout=2.0)
+
+
+def _ignore_sigint() -> None:
+    # Ctrl-C belongs to the simulator, which closes the pipe: the worker ends on EOF
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+if __name__ == "__main__":
+    _serve(Connection(int(sys.argv[1])))
+    os._exit(0)
