@@ -70,7 +70,7 @@ def test_release_waits_for_the_arm_to_brake():
         ARM_ONLY, gripper=dataclasses.replace(ARM_ONLY.gripper, arm_delay=0.0)
     )
     r = run_regrasp(untold, 0.04, 0.113, controller=naive, seed=0, record=False)
-    assert not r.success and abs(r.error) > 0.01
+    assert not r.success and abs(r.error) > 0.005  # well outside the 2 mm tolerance
     # the paper's algorithm, sign of (9) fixed, has the same fate
     p = run_regrasp(untold, 0.04, 0.113, controller="paper_fixed", seed=0, record=False)
     assert not p.success

@@ -106,3 +106,17 @@ def test_tracking_lost_with_the_bar_in_flight_clamps_with_the_catch_force():
     cmd2 = c2.step(Measurement(2 * P.tracking_timeout, 0.5, 0.0, 0.3, 0.0, 0.0))
     assert c2.phase == Phase.ABORT
     assert cmd2.normal_force < P.catch_force
+
+
+def test_one_periods_dip_is_a_late_command_two_are_a_stall():
+    """On the wall clock the drives hold the last setpoint through a period the loop missed: the
+    rise dips once and goes on. The arm at its limit stays below its peak."""
+    from regrasp_control.core.energy import STALL_DROPS, STALL_SPEED_DROP, RiseMonitor
+
+    assert STALL_DROPS == 2
+    late = RiseMonitor()
+    speeds = [0.1, 0.2, 0.3, 0.3 - 2 * STALL_SPEED_DROP, 0.4, 0.5]
+    assert not any(late.update(0.005 * k, v) for k, v in enumerate(speeds))
+    limit = RiseMonitor()
+    flagged = [limit.update(0.005 * k, v) for k, v in enumerate([0.1, 0.2, 0.3, 0.29, 0.28])]
+    assert flagged == [False, False, False, False, True] and limit.dropped

@@ -90,9 +90,12 @@ def compensated_goal_energy(
 
 
 # The rise has stalled when the gripper's upward speed dropped this much below its peak (m/s: more
-# than the tracking jitter of a velocity-driven arm, far less than any braking), or has not grown
-# by STALL_SPEED_DROP for STALL_TIME.
+# than the tracking jitter of a velocity-driven arm, far less than any braking) in STALL_DROPS
+# control periods in a row, or has not grown by STALL_SPEED_DROP for STALL_TIME. One period's dip
+# is a command that came late (on the wall clock the drives hold the last setpoint for a period
+# the loop missed), not the arm's limit.
 STALL_SPEED_DROP = 1e-3
+STALL_DROPS = 2
 STALL_TIME = 0.05  # s
 # A flat rise far from E'_d is the arm's limit only if the law (14) asked for speed: more than
 # twice STALL_SPEED_DROP within STALL_TIME.
@@ -106,7 +109,8 @@ class RiseMonitor:
     peak_velocity: float = 0.0  # fastest upward speed so far, m/s
     rise_velocity: float = 0.0  # speed when the rise last grew by STALL_SPEED_DROP, m/s
     rise_time: float = -math.inf  # and when, s
-    dropped: bool = False  # the last update saw the speed fall below the peak
+    drops: int = 0  # updates in a row that saw the speed below the peak
+    dropped: bool = False  # STALL_DROPS of them
 
     def update(self, t: float, gripper_velocity: float) -> bool:
         """Feed one control period; True when the rise has stalled (dropped, or flat)."""
@@ -114,7 +118,8 @@ class RiseMonitor:
         if v > self.rise_velocity + STALL_SPEED_DROP or self.rise_time == -math.inf:
             self.rise_velocity, self.rise_time = v, t
         self.peak_velocity = max(self.peak_velocity, v)
-        self.dropped = 0.0 < v < self.peak_velocity - STALL_SPEED_DROP
+        self.drops = self.drops + 1 if 0.0 < v < self.peak_velocity - STALL_SPEED_DROP else 0
+        self.dropped = self.drops >= STALL_DROPS
         return self.dropped or t - self.rise_time > STALL_TIME
 
 
