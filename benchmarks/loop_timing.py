@@ -2,7 +2,7 @@
 ratios against a plain rclpy publisher/subscriber pair measured in the same run.
 
     .venv/bin/python benchmarks/loop_timing.py [--config config/sim_paper.yaml] [--arm planar3]
-        [--rate 250] [--layouts per-node,composed] [--floor-only]
+        [--rate 200] [--layouts per-node,composed] [--floor-only]
 
 1. Baseline: two processes, a publisher of a small message at the control rate and a subscriber,
    EventsExecutor each (as the graph's nodes in real time): CPU per message of each process, and

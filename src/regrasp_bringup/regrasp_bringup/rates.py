@@ -18,9 +18,11 @@ from typing import Any
 
 from regrasp_common.config import ConfigError, with_overrides
 
-# The control rate of real time (`--real-time`): the middle of the 100-500 Hz that drivers of
-# this class stream at, and what this host's budget holds (docs/real_time.md).
-REAL_TIME_CONTROL_RATE_HZ = 250.0
+# The control rate of real time (`--real-time`): within the 100-500 Hz that drivers of this class
+# stream at, the lowest the paper's 200 Hz camera allows, and what a 2-core host's budget holds
+# (at 250 Hz the loop's process takes a whole core over a regrasp and falls behind:
+# docs/real_time.md).
+REAL_TIME_CONTROL_RATE_HZ = 200.0
 # The supervisor judges an arm controller silent after this many control periods at least, so its
 # gripper_state_timeout must leave room for them.
 MIN_TIMEOUT_PERIODS = 3.0

@@ -136,6 +136,12 @@ class RenderWorker:
 def _ignore_sigint() -> None:
     # Ctrl-C belongs to the simulator, which closes the pipe: the worker ends on EOF
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # A batch task never preempts the task that woke it: the simulator's request returns at once
+    # instead of now and then waiting a render on its own core (Linux; elsewhere as it is).
+    try:
+        os.sched_setscheduler(0, os.SCHED_BATCH, os.sched_param(0))
+    except (AttributeError, OSError):
+        pass
 
 
 if __name__ == "__main__":
