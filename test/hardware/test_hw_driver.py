@@ -274,3 +274,44 @@ def test_a_port_that_vanishes_is_a_fault_not_an_exception():
             assert core.cycle() is None  # no exception escapes
         assert core.state is DriverState.FAULT and "port gone" in core.fault
         assert emu.servos[1].get("Present Current") == round(1.0 / ct.CURRENT_UNIT_A)
+
+
+def test_a_bus_read_waits_for_its_answer_instead_of_polling():
+    """The SDK's receive loop calls readPort until the packet is whole or its time is up; its own
+    port returns at once (timeout 0), so an answer 30 ms away cost tens of thousands of calls, a
+    core spinning. The bus's port waits in select(2): a handful of calls, the bytes as they come."""
+    import os
+    import pty
+    import threading
+
+    from regrasp_hardware.dynamixel import bus as bus_mod
+
+    master, slave = pty.openpty()
+    try:
+        port = bus_mod._WaitingPortHandler(os.ttyname(slave))
+        assert port.setBaudRate(1_000_000)
+        calls = []
+        read = port.readPort
+
+        def counted(length):
+            calls.append(length)
+            return read(length)
+
+        port.readPort = counted
+        port.setPacketTimeoutMillis(60.0)
+        threading.Timer(0.03, lambda: os.write(master, b"\x01\x02\x03")).start()
+        got = b""
+        while len(got) < 3 and not port.isPacketTimeout():
+            got += port.readPort(3 - len(got))
+        assert got == b"\x01\x02\x03"
+        assert len(calls) < 10, len(calls)
+        # nothing coming: it waits out the deadline, and returns no bytes
+        port.setPacketTimeoutMillis(20.0)
+        calls.clear()
+        while not port.isPacketTimeout():
+            assert port.readPort(1) == b""
+        assert len(calls) < 10, len(calls)
+        port.closePort()
+    finally:
+        os.close(master)
+        os.close(slave)

@@ -270,6 +270,31 @@ def test_a_composed_process_gets_each_nodes_parameters_and_remaps():
     assert "gripper_driver=a:=b" in cmd
 
 
+@pytest.mark.parametrize("layout", ["composed", "per-node"])
+def test_the_hardware_gripper_has_a_process_of_its_own_in_every_layout(layout):
+    """A bus cycle waits for the servos' answers: in a shared executor it would stall every
+    node for each cycle."""
+    from regrasp_bringup.launcher import HARDWARE_PROCESS
+    from regrasp_hardware.emulated_gripper import SIM_REMAP_RULE
+
+    launcher = Launcher(
+        SIM_CONFIG, nodes=["sim", *OURS], layout=layout, real_time=True, hardware_gripper="emulated"
+    )
+    cmds = launcher.commands()
+    hw = cmds[HARDWARE_PROCESS]
+    assert hw[-2:] == ["--hardware-gripper", "emulated"] and "--in-process" in hw
+    assert hw[hw.index("--nodes") + 1].startswith("--")  # no node of the graph in it
+    sim = cmds["loop" if layout == "composed" else "sim"]
+    assert any(SIM_REMAP_RULE in arg for arg in sim), sim  # the sim's jaws hear the bridge
+    assert not any(
+        "--hardware-gripper" in a for n, c in cmds.items() if n != HARDWARE_PROCESS for a in c
+    )
+    from regrasp_common.config import ConfigError
+
+    with pytest.raises(ConfigError, match="hardware gripper 'real'"):
+        Launcher(SIM_CONFIG, nodes=OURS, hardware_gripper="real")
+
+
 @pytest.mark.slow
 def test_a_composed_launch_runs_its_nodes_in_one_process(ros_context, tmp_path):
     launcher = Launcher(

@@ -106,6 +106,19 @@ def test_phases_are_the_supervisors():
         (["demo", "--inject", "kill=sim@slide"], "'sim'"),
         (["demo", "--inject", "bus=silent@slide"], "--hardware-gripper emulated"),
         (
+            # real time: the emulated bus is in a process of its own, out of the demo's reach
+            [
+                "demo",
+                "--real-time",
+                "--hardware-gripper",
+                "emulated",
+                "--inject",
+                "bus=silent@slide",
+            ],
+            "not supported with --real-time",
+        ),
+        (["demo", "--real-time", "--inject", "kill=tracker@slide"], "not supported with --real-time"),
+        (
             [
                 "sweep",
                 "--config",

@@ -64,6 +64,10 @@ LAYOUTS = ("per-node", "composed")
 # cross-process delivery per message: docs/real_time.md), as rosbag2's composable recorder does.
 LOOP_NODES = ("sim", "arm_motion", "gripper_driver", "robot_state", "supervisor", "recorder")
 LOOP_PROCESS = "loop"  # the name of the composed loop's process (and of its log file)
+# --hardware-gripper: the gripper's driver and what stands in for its servos, in a process of
+# their own (HARDWARE_PROCESS) in every layout
+HARDWARE_GRIPPERS = ("none", "emulated")
+HARDWARE_PROCESS = "gripper_hardware"
 # Real time's layout (`regrasp demo/bringup --real-time`): docs/real_time.md gives the budget.
 DEFAULT_REAL_TIME_LAYOUT = "composed"
 DEFAULT_GRACE = 5.0  # s between SIGINT and SIGTERM, and again before SIGKILL
@@ -221,13 +225,16 @@ class Launcher:
         rt_priority: int = 0,
         nice: int = 0,
         layout: str = "per-node",
+        hardware_gripper: str = "none",
     ):
         """real_time: the nodes on the system clock, the simulator free-running on it
         (graph.real_time_parameters). executor: REGRASP_EXECUTOR of every node (single | events;
         default: events, the cheaper one). remaps: {node: ["from:=to", ...]}. rt_priority:
         nice: the nice value of every node's process (REGRASP_NICE). rt_priority:
         SCHED_FIFO priority of every node's process (0: none; REGRASP_RT_PRIORITY). layout: which
-        process each node runs in (LAYOUTS)."""
+        process each node runs in (LAYOUTS). hardware_gripper: emulated adds the Dynamixel driver
+        on an emulated bus and its bridge to the simulator, in a process of their own
+        (HARDWARE_PROCESS), the simulator's jaw topic remapped."""
         self.config = check_config(config_path)
         namespace_arguments(namespace)  # a bad namespace is refused before anything starts
         self.namespace = namespace
@@ -249,6 +256,18 @@ class Launcher:
         if self.executor not in EXECUTORS:
             raise ConfigError(f"executor = {executor!r} is not one of {', '.join(EXECUTORS)}")
         self.remaps = {k: list(v) for k, v in (remaps or {}).items()}
+        if hardware_gripper not in HARDWARE_GRIPPERS:
+            raise ConfigError(
+                f"hardware gripper {hardware_gripper!r} is not one of "
+                f"{', '.join(HARDWARE_GRIPPERS)}"
+            )
+        self.hardware_gripper = hardware_gripper
+        if hardware_gripper == "emulated":
+            from regrasp_hardware.emulated_gripper import SIM_REMAP_RULE
+
+            sim = self.remaps.setdefault("sim", [])
+            if SIM_REMAP_RULE not in sim:
+                sim.append(SIM_REMAP_RULE)
         if not 0 <= int(rt_priority) <= 99:
             raise ConfigError(f"rt_priority = {rt_priority!r} is not a priority 0..99")
         self.rt_priority = int(rt_priority)
@@ -288,6 +307,19 @@ class Launcher:
                     namespace=self.namespace,
                     remaps=self.remaps,
                 )
+        if self.hardware_gripper != "none":
+            # A process of its own in every layout: a bus cycle waits for the servos' answers,
+            # which would stall every node of a shared executor for each cycle.
+            out[HARDWARE_PROCESS] = group_command(
+                [],
+                self.config,
+                self.arm,
+                self.overrides,
+                self.real_time,
+                self.executor,
+                self.python,
+                namespace=self.namespace,
+            ) + ["--hardware-gripper", self.hardware_gripper]
         return out
 
     def start(self) -> list[NodeProcess]:

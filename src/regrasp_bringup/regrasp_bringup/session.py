@@ -46,17 +46,17 @@ RECORDED_LOOP_TOPICS = (
     topics.TF,
     topics.DIAGNOSTICS,
 )
-# How the jaws are driven: the simulator's own jaw input (gripper_controller/commands, the jaw
-# joints' efforts in N), or through the Dynamixel driver on an emulated Protocol 2.0 bus
-# (regrasp_hardware.emulated_gripper) whose motor currents drive the sim.
-HARDWARE_GRIPPERS = ("none", "emulated")
+# How the jaws are driven (launcher.HARDWARE_GRIPPERS): the simulator's own jaw input
+# (gripper_controller/commands, the jaw joints' efforts in N), or through the Dynamixel driver on
+# an emulated Protocol 2.0 bus (regrasp_hardware.emulated_gripper) whose motor currents drive the
+# sim.
 EMULATED_MAX_COMM_FAILURES = 10
 # The emulated servos answer from a thread of a process that a loaded host deschedules for tens of
 # ms at a time: they are given the longest status-packet latency the section allows.
 EMULATED_PACKET_LATENCY = 0.1
 
 
-def _emulated_gripper_rig(config_path, context, namespace="", real_time: bool = False):
+def emulated_gripper_rig(config_path, context, namespace="", real_time: bool = False):
     """The Dynamixel driver on an emulated bus and the bridge that turns its currents into the
     simulator's jaw efforts (N)."""
     from rclpy.parameter import Parameter
@@ -160,6 +160,7 @@ class RegraspSession:
         from rclpy.action import ActionClient
 
         from regrasp_bringup.graph import build_graph
+        from regrasp_bringup.launcher import HARDWARE_GRIPPERS
         from regrasp_interfaces.action import Regrasp
         from regrasp_interfaces.msg import BarGroundTruth, SupervisorStatus
         from regrasp_interfaces.srv import ResetSim
@@ -207,7 +208,7 @@ class RegraspSession:
                 real_time=real_time,
             )
             if hardware_gripper == "emulated":
-                self.rig = _emulated_gripper_rig(
+                self.rig = emulated_gripper_rig(
                     config_path, self.context, self.namespace, self.real_time
                 )
                 for n in self.rig.nodes:

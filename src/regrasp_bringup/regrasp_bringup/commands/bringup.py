@@ -56,6 +56,14 @@ def add_arguments(parser) -> None:
         help=f"the control loop's rate (default: {REAL_TIME_CONTROL_RATE_HZ:g} Hz in real time, "
         "the config's loop.control_rate otherwise); at least the camera's rate",
     )
+    parser.add_argument(
+        "--hardware-gripper",
+        choices=("none", "emulated"),
+        default="none",
+        help="emulated: the jaw commands go through the Dynamixel driver on an emulated MX-106 "
+        "bus, with its bridge to the simulator (multi-process: in a process of their own; the "
+        "simulator's jaw topic remapped to the bridge's)",
+    )
     parser.add_argument("--remap", action="append", default=[], help=argparse.SUPPRESS)
     parser.add_argument(
         "--executor",
@@ -70,7 +78,7 @@ def add_arguments(parser) -> None:
     )
     parser.add_argument(
         "--nodes",
-        nargs="+",
+        nargs="*",
         metavar="NODE",
         default=None,
         help=f"a subset of: {' '.join(NODE_NAMES)}",
@@ -166,6 +174,7 @@ def run(args) -> int:
         rt_priority=args.rt_priority,
         nice=args.nice,
         layout=layout,
+        hardware_gripper=args.hardware_gripper,
     )
     launcher.start()
     print(
@@ -215,6 +224,14 @@ def _run_in_process(args, overrides) -> int:
     )
     if why:
         print(f"regrasp bringup: warning: {why}", file=sys.stderr)
+    remaps = parse_remaps(args.remap)
+    emulated = args.hardware_gripper == "emulated"
+    if emulated:
+        from regrasp_hardware.emulated_gripper import SIM_REMAP_RULE
+
+        sim = remaps.setdefault("sim", [])
+        if SIM_REMAP_RULE not in sim:
+            sim.append(SIM_REMAP_RULE)
     graph = build_graph(
         args.config,
         arm=args.arm,
@@ -223,8 +240,20 @@ def _run_in_process(args, overrides) -> int:
         nodes=args.nodes,
         namespace=args.namespace,
         real_time=args.real_time,
-        remaps=parse_remaps(args.remap),
+        remaps=remaps,
     )
+    rig = None
+    if emulated:  # the driver and the bridge beside this process's nodes, in its executor
+        from regrasp_bringup.session import emulated_gripper_rig
+
+        try:
+            rig = emulated_gripper_rig(args.config, graph.context, args.namespace, args.real_time)
+        except BaseException:
+            graph.shutdown()
+            raise
+        for node in rig.nodes:
+            graph.executor.add_node(node)
+        graph.share_clock(*rig.nodes)
     stop = {"signal": None}
 
     def handler(signum, _frame):
@@ -236,5 +265,9 @@ def _run_in_process(args, overrides) -> int:
     finally:
         for s, h in old.items():
             signal.signal(s, h)
+        if rig is not None:
+            for node in rig.nodes:
+                graph.executor.remove_node(node)
+            rig.close()
         graph.shutdown()
     return 0

@@ -181,6 +181,12 @@ def check_inputs(args):
     args.rate = run_rate(config, getattr(args, "control_rate", None), real_time)
     if args.rate is not None:
         cfg = with_overrides(cfg, {"loop.control_rate": args.rate})
+    if real_time and injection.bus is not None:
+        # the bus faults act on the emulated bus of this process; in real time it is the loop's
+        raise ConfigError(
+            f"--inject {injection.bus}: bus= is not supported with --real-time (the emulated bus "
+            "runs in a process of its own there)"
+        )
     if real_time and injection.kills:
         # the kills act on nodes of this process; in real time every node has its own
         raise ConfigError(
@@ -256,11 +262,6 @@ def _start_nodes(
     clock."""
     from regrasp_bringup.launcher import Launcher
 
-    remaps = {}
-    if hardware_gripper == "emulated":
-        from regrasp_hardware.emulated_gripper import SIM_REMAP_RULE
-
-        remaps = {"sim": [SIM_REMAP_RULE]}
     names = None
     if record_dir is not None and layout != "per-node":
         # the recorder joins the loop's process (launcher.LOOP_NODES): recorded from another
@@ -276,9 +277,9 @@ def _start_nodes(
         overrides=overrides,
         real_time=True,
         executor=executor,
-        remaps=remaps,
         namespace=namespace,
         log_dir=out / "logs",
+        hardware_gripper=hardware_gripper,  # its driver in a process of its own
         rt_priority=prio,
         nice=nice,
         layout=layout,
@@ -386,7 +387,8 @@ def run(args) -> int:
                 overrides=overrides,
                 executor=executor,
                 record_dir=None if recorder_apart else bag_dir,
-                hardware_gripper=args.hardware_gripper,
+                # in real time the launcher's gripper_hardware process holds the gripper's driver
+                hardware_gripper="none" if real_time else args.hardware_gripper,
                 tolerance_m=cfg.supervision.goal_tolerance,
                 inject=args.injection,
                 namespace=args.namespace,

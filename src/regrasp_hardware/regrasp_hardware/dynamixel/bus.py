@@ -4,10 +4,13 @@ Thin over the SDK: checked register writes/reads that raise on failure, one Grou
 state block (Present Current, Velocity, Position) and one GroupSyncWrite of Goal Current. The SDK's
 GroupSyncRead drops each status packet's error byte, so the packet handler is extended to keep it:
 a servo with a hardware error sets the alert bit in every answer, which the driver checks each
-cycle at no extra bus cost.
+cycle at no extra bus cost. The SDK's port polls for an answer in a busy loop (its serial port
+has timeout 0); the port here waits for the bytes in select(2) instead, to the same deadline.
 """
 
 from __future__ import annotations
+
+import select
 
 import dynamixel_sdk
 from dynamixel_sdk import COMM_SUCCESS, GroupSyncRead, GroupSyncWrite, PortHandler
@@ -58,6 +61,23 @@ class _AlertKeepingPacketHandler(Protocol2PacketHandler):
         return data, result, error
 
 
+class _WaitingPortHandler(PortHandler):
+    """The SDK's port, but a read waits for its bytes (select on the port, up to the packet's
+    deadline) instead of returning at once: the SDK's receive loop calls read until the packet
+    is whole or timed out, and with a non-blocking read it spun a core for every answer (half a
+    core at a 200 Hz bus cycle, whoever owns the bus)."""
+
+    def readPort(self, length):  # the SDK's name
+        left = (self.packet_timeout - (self.getCurrentTime() - self.packet_start_time)) / 1000.0
+        if left > 0.0 and not self.ser.in_waiting:
+            select.select([self.ser.fileno()], [], [], min(left, MAX_READ_WAIT_S))
+        return self.ser.read(length)
+
+
+# The longest one read waits (a packet timeout set far off still ends each read this soon).
+MAX_READ_WAIT_S = 0.05
+
+
 def set_packet_latency(seconds: float) -> None:
     """The SDK waits 2 x LATENCY_TIMER + 2 ms (+ wire time) for an answer; a module-wide
     constant."""
@@ -70,7 +90,7 @@ class DynamixelBus:
     def __init__(self, port: str, baudrate: int, ids: list[int]):
         self.port_name = port
         self.ids = list(ids)
-        self.port = PortHandler(port)
+        self.port = _WaitingPortHandler(port)
         self.ph = _AlertKeepingPacketHandler()
         self.sync_read = GroupSyncRead(
             self.port, self.ph, ct.STATE_BLOCK_ADDRESS, ct.STATE_BLOCK_SIZE
