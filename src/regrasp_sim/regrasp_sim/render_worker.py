@@ -23,6 +23,7 @@ belongs to its parent.
 from __future__ import annotations
 
 import os
+import select
 import signal
 import socket
 import subprocess
@@ -92,8 +93,12 @@ class RenderWorker:
         msg = self._recv(START_TIMEOUT_S, "start")
         _, self.height, self.width = msg
 
+    def _answered(self, timeout: float) -> bool:
+        # select(2) itself: Connection.poll builds a selector per call, 0.1 ms here
+        return bool(select.select([self._conn.fileno()], [], [], timeout)[0])
+
     def _recv(self, timeout: float, what: str):
-        if not self._conn.poll(timeout):
+        if not self._answered(timeout):
             raise RenderWorkerError(f"render worker: no {what} within {timeout} s")
         try:
             return self._conn.recv()
@@ -108,7 +113,7 @@ class RenderWorker:
 
     def ready(self) -> bool:
         """The pending frame is rendered (collect() will not wait for it)."""
-        return self.pending and self._conn.poll(0)
+        return self.pending and self._answered(0.0)
 
     def collect(self):
         top, bottom, contact = self._recv(FRAME_TIMEOUT_S, "frame")
