@@ -29,7 +29,6 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import AccelStamped
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.node import Node
-from rclpy.task import Future
 from std_msgs.msg import Header
 
 from regrasp_common import qos, topics
@@ -175,7 +174,6 @@ class SupervisorNode(Node):
         self.last_command = None
         self._last_force_stamp = None  # header stamp of the last command's step
         self.goal_handle = None
-        self.goal_future = None
 
         self.accel_pub = self.create_publisher(AccelStamped, topics.GRIPPER_ACCEL_CMD, qos.CONTROL)
         self.force_pub = self.create_publisher(
@@ -194,13 +192,19 @@ class SupervisorNode(Node):
             GripperDriverStatus, topics.GRIPPER_DRIVER_STATUS, self.on_driver_status, qos.CONTROL
         )
         self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self.on_diagnostics, 10)
+        # A deferred goal (rclpy's handle_accepted_callback): accepted, the regrasp runs in the
+        # control steps, and the goal is executed, with its result, once the outcome is known.
+        # An execute callback awaiting a Future would busy-spin this executor for the length of
+        # the regrasp (rclpy 7 re-queues a pending task at once: ros2/rclpy#1405), a whole core
+        # in real time. The goal's status reads ACCEPTED while the regrasp runs.
         self.action_server = ActionServer(
             self,
             Regrasp,
             topics.REGRASP_ACTION,
-            self.execute,
+            self._no_outcome,
             goal_callback=self.on_goal,
             cancel_callback=self.on_cancel,
+            handle_accepted_callback=self.on_accepted,
         )
         self.control_period = self.controller.p.control_period
         # An object state older than this at a control step came late or a frame was lost.
@@ -527,10 +531,11 @@ class SupervisorNode(Node):
         if gh.is_cancel_requested and self.controller.active:
             self.controller.cancel()
         out = self.controller.outcome
-        if out is not None and self.goal_future is not None and not self.goal_future.done():
-            self.goal_future.set_result(out)
+        if out is not None:
+            self.goal_handle = None
+            gh.execute(lambda handle, out=out: self._finish_goal(handle, out))
 
-    async def execute(self, goal_handle):
+    def on_accepted(self, goal_handle) -> None:
         goal = goal_handle.request
         offset = None if (not math.isfinite(goal.offset) or goal.offset < 0.0) else goal.offset
         why = self.controller.check_goal(goal.y_goal, offset)  # regrasp_common.goal's rule
@@ -538,20 +543,26 @@ class SupervisorNode(Node):
             why = "another regrasp goal is running"
         if why:
             self.get_logger().error(f"Regrasp goal refused: {why}")
-            goal_handle.abort()
-            return Regrasp.Result(y_final=math.nan, error=math.nan, success=False, reason=why)
+            goal_handle.execute(lambda handle, why=why: self._refuse_goal(handle, why))
+            return
         self.controller.start(goal.y_goal, offset)
         self.goal_handle = goal_handle
-        self.goal_future = Future()
         self.get_logger().info(
             f"Regrasp goal accepted: y_d = {goal.y_goal} m"
             + (f", lambda = {offset} m" if offset is not None else "")
         )
-        try:
-            outcome = await self.goal_future
-        finally:
-            self.goal_handle = None
-            self.goal_future = None
+
+    @staticmethod
+    def _refuse_goal(goal_handle, why: str):
+        goal_handle.abort()
+        return Regrasp.Result(y_final=math.nan, error=math.nan, success=False, reason=why)
+
+    def _no_outcome(self, goal_handle):
+        # every goal is executed with its own callback (on_accepted, _update_goal)
+        return self._refuse_goal(goal_handle, "executed without an outcome")
+
+    def _finish_goal(self, goal_handle, outcome):
+        goal = goal_handle.request
         result = Regrasp.Result(
             y_final=float(outcome.y),
             error=float(outcome.y - goal.y_goal),
