@@ -108,15 +108,21 @@ def test_tracking_lost_with_the_bar_in_flight_clamps_with_the_catch_force():
     assert cmd2.normal_force < P.catch_force
 
 
-def test_one_periods_dip_is_a_late_command_two_are_a_stall():
+def test_a_dip_of_late_commands_is_no_stall_a_lasting_one_is():
     """On the wall clock the drives hold the last setpoint through a period the loop missed: the
-    rise dips once and goes on. The arm at its limit stays below its peak."""
-    from regrasp_control.core.energy import STALL_DROPS, STALL_SPEED_DROP, RiseMonitor
+    rise dips for a period or two and goes on. The arm at its limit stays below its peak."""
+    from regrasp_control.core.energy import STALL_DROP_TIME, STALL_SPEED_DROP, RiseMonitor
 
-    assert STALL_DROPS == 2
+    dt = 0.005  # 200 Hz, real time's rate
+    assert STALL_DROP_TIME > 2 * dt
     late = RiseMonitor()
-    speeds = [0.1, 0.2, 0.3, 0.3 - 2 * STALL_SPEED_DROP, 0.4, 0.5]
-    assert not any(late.update(0.005 * k, v) for k, v in enumerate(speeds))
+    dip = 0.3 - 2 * STALL_SPEED_DROP
+    speeds = [0.1, 0.2, 0.3, dip, dip, 0.4, 0.5]
+    assert not any(late.update(dt * k, v) for k, v in enumerate(speeds))
     limit = RiseMonitor()
-    flagged = [limit.update(0.005 * k, v) for k, v in enumerate([0.1, 0.2, 0.3, 0.29, 0.28])]
-    assert flagged == [False, False, False, False, True] and limit.dropped
+    sag = [0.1, 0.2, 0.3, 0.29, 0.28, 0.27, 0.26, 0.25]
+    flagged = [limit.update(dt * k, v) for k, v in enumerate(sag)]
+    first = flagged.index(True)
+    assert not any(flagged[:first]) and all(flagged[first:]) and limit.dropped
+    # below the peak from t = 3 dt: flagged once STALL_DROP_TIME has passed
+    assert dt * first - 3 * dt >= STALL_DROP_TIME > dt * (first - 1) - 3 * dt

@@ -313,3 +313,11 @@ def test_a_composed_launch_runs_its_nodes_in_one_process(ros_context, tmp_path):
         codes = launcher.stop()
     assert codes == {"loop": 0}, (tmp_path / "loop.log").read_text()[-1500:]
     assert processes_of(launcher.launch_id) == []
+
+
+def test_only_the_loops_processes_take_the_real_time_priority():
+    from regrasp_bringup.launcher import HARDWARE_PROCESS, LOOP_NODES, LOOP_PROCESS, is_loop_process
+
+    assert is_loop_process(LOOP_PROCESS) and is_loop_process(HARDWARE_PROCESS)
+    assert all(is_loop_process(n) for n in LOOP_NODES)  # per-node, each its own
+    assert not is_loop_process("tracker") and not is_loop_process("camera")

@@ -106,7 +106,9 @@ def test_a_host_that_cannot_keep_up_ends_in_the_safe_hold(tmp_path):
     ]
     try:
         time.sleep(0.5)
-        code, s = _demo(tmp_path / "out", timeout=300.0)
+        # at the normal priority: under SCHED_FIFO (the default) the loop takes its core from
+        # busy processes of normal priority, and this load would not overload it
+        code, s = _demo(tmp_path / "out", "--rt-priority", "0", timeout=300.0)
     finally:
         for p in loaders:
             p.kill()

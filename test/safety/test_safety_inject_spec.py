@@ -117,7 +117,10 @@ def test_phases_are_the_supervisors():
             ],
             "not supported with --real-time",
         ),
-        (["demo", "--real-time", "--inject", "kill=tracker@slide"], "not supported with --real-time"),
+        (
+            ["demo", "--real-time", "--inject", "kill=tracker@slide"],
+            "not supported with --real-time",
+        ),
         (
             [
                 "sweep",

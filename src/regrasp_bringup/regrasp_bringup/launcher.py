@@ -125,6 +125,12 @@ def node_command(
     return cmd
 
 
+def is_loop_process(name: str) -> bool:
+    """A process that one control period passes through: the composed loop's, the gripper's
+    hardware, or a loop node's own (per-node)."""
+    return name in (LOOP_PROCESS, HARDWARE_PROCESS) or name in LOOP_NODES
+
+
 def process_groups(layout: str, names: Sequence[str]) -> list[tuple[str, list[str]]]:
     """[(process name, [node names])] of a layout, in start order (the loop's process where its
     first node would start)."""
@@ -231,7 +237,8 @@ class Launcher:
         (graph.real_time_parameters). executor: REGRASP_EXECUTOR of every node (single | events;
         default: events, the cheaper one). remaps: {node: ["from:=to", ...]}. rt_priority:
         nice: the nice value of every node's process (REGRASP_NICE). rt_priority:
-        SCHED_FIFO priority of every node's process (0: none; REGRASP_RT_PRIORITY). layout: which
+        SCHED_FIFO priority of the loop's processes (is_loop_process; 0: none;
+        REGRASP_RT_PRIORITY); the others run at the normal priority. layout: which
         process each node runs in (LAYOUTS). hardware_gripper: emulated adds the Dynamixel driver
         on an emulated bus and its bridge to the simulator, in a process of their own
         (HARDWARE_PROCESS), the simulator's jaw topic remapped."""
@@ -326,7 +333,6 @@ class Launcher:
         env = child_environment(self.domain_id)
         env[LAUNCH_ID_VAR] = self.launch_id
         env[EXECUTOR_VAR] = self.executor
-        env[RT_PRIORITY_VAR] = str(self.rt_priority)
         env[NICE_VAR] = str(self.nice)
         env.setdefault("PYTHONUNBUFFERED", "1")
         if self.log_dir:
@@ -336,9 +342,12 @@ class Launcher:
             if self.log_dir:
                 out = open(self.log_dir / f"{name}.log", "wb")
                 self._logs.append(out)
+            # SCHED_FIFO for the loop alone: the tracker (and a recorder of its own) at the
+            # host's normal priority, as a robot's camera pipeline runs beside its controllers
+            prio = self.rt_priority if is_loop_process(name) else 0
             popen = subprocess.Popen(
                 argv,
-                env=env,
+                env={**env, RT_PRIORITY_VAR: str(prio)},
                 stdin=subprocess.DEVNULL,
                 stdout=out,
                 stderr=subprocess.STDOUT if out else None,

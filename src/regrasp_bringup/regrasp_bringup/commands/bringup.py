@@ -95,8 +95,8 @@ def add_arguments(parser) -> None:
         "--rt-priority",
         type=int,
         default=0,
-        help="SCHED_FIFO priority of every node's process (0: none), as on a robot; only where the "
-        "graph needs less CPU than the host has (docs/real_time.md)",
+        help="SCHED_FIFO priority of the loop's processes (0: none), as on a robot; the tracker "
+        "runs at the normal priority (docs/real_time.md)",
     )
     parser.add_argument(
         "--nice", type=int, default=0, help="nice value of every node's process (-20..19)"

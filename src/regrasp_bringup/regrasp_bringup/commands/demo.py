@@ -57,9 +57,12 @@ DEMO_SECTIONS = (
 )
 
 
-# SCHED_FIFO priority of the nodes in real time (the recorder and client one below): none by
-# default. A graph that needs more CPU than the host has starves every other process under it.
-DEFAULT_RT_PRIORITY = 0
+# SCHED_FIFO priority of the loop's processes in real time (launcher.is_loop_process), as a
+# robot's controllers run: a wake-up of the loop preempts the tracker, the render worker and the
+# rest of the host (on this host without it: graph latency p99 10-14 ms, with it 7-10 ms). The
+# loop needs under a core here (docs/real_time.md); where SCHED_FIFO is not permitted the run
+# goes on at the normal priority with a warning. --rt-priority 0: none.
+DEFAULT_RT_PRIORITY = 20
 # Real time: wall seconds the graph runs with the bar held before the goal, to measure its idle
 # CPU (summary.json's `cpu`).
 IDLE_WINDOW_S = 2.0
@@ -144,9 +147,9 @@ def add_arguments(p) -> None:
         "--rt-priority",
         type=int,
         default=None,
-        help="with --real-time: SCHED_FIFO priority of the node processes (default 0: none). As a "
-        "robot's control processes run; only where the graph needs less than the host's cores, "
-        "or it starves everything else (docs/real_time.md)",
+        help="with --real-time: SCHED_FIFO priority of the loop's processes (default "
+        f"{DEFAULT_RT_PRIORITY}; 0: none), as a robot's control processes run; the tracker runs "
+        "at the normal priority (docs/real_time.md)",
     )
     p.add_argument(
         "--timeout",
@@ -374,8 +377,9 @@ def run(args) -> int:
             layout,
             bag_dir,
         )
-        # the recorder must keep up (below the nodes under SCHED_FIFO)
-        why = set_nice(args.nice) or set_rt_priority(max(prio - 1, 0))
+        # per-node, the recorder is this process's and must keep up (below the nodes under
+        # SCHED_FIFO); composed, it is the loop's, and this process is the client alone
+        why = set_nice(args.nice) or set_rt_priority(max(prio - 1, 0) if not recorder_apart else 0)
         if why:
             print(f"regrasp demo: warning: {why}", file=sys.stderr)
     result, failure, session, budget = None, "", None, None

@@ -89,13 +89,14 @@ def compensated_goal_energy(
     return energy(mass, y_start, v)
 
 
-# The rise has stalled when the gripper's upward speed dropped this much below its peak (m/s: more
-# than the tracking jitter of a velocity-driven arm, far less than any braking) in STALL_DROPS
-# control periods in a row, or has not grown by STALL_SPEED_DROP for STALL_TIME. One period's dip
-# is a command that came late (on the wall clock the drives hold the last setpoint for a period
-# the loop missed), not the arm's limit.
+# The rise has stalled when the gripper's upward speed stayed this much below its peak (m/s: more
+# than the tracking jitter of a velocity-driven arm, far less than any braking) for STALL_DROP_TIME
+# and at least two control periods, or has not grown by STALL_SPEED_DROP for STALL_TIME. A dip of
+# a period or two is a command that came late (on the wall clock the drives hold the last setpoint
+# through a period the loop missed: two of them at 200 Hz are 10 ms), not the arm's limit.
 STALL_SPEED_DROP = 1e-3
 STALL_DROPS = 2
+STALL_DROP_TIME = 0.012  # s
 STALL_TIME = 0.05  # s
 # A flat rise far from E'_d is the arm's limit only if the law (14) asked for speed: more than
 # twice STALL_SPEED_DROP within STALL_TIME.
@@ -110,7 +111,8 @@ class RiseMonitor:
     rise_velocity: float = 0.0  # speed when the rise last grew by STALL_SPEED_DROP, m/s
     rise_time: float = -math.inf  # and when, s
     drops: int = 0  # updates in a row that saw the speed below the peak
-    dropped: bool = False  # STALL_DROPS of them
+    drop_time: float = math.inf  # when the first of them came, s
+    dropped: bool = False  # STALL_DROPS of them, over STALL_DROP_TIME
 
     def update(self, t: float, gripper_velocity: float) -> bool:
         """Feed one control period; True when the rise has stalled (dropped, or flat)."""
@@ -118,8 +120,12 @@ class RiseMonitor:
         if v > self.rise_velocity + STALL_SPEED_DROP or self.rise_time == -math.inf:
             self.rise_velocity, self.rise_time = v, t
         self.peak_velocity = max(self.peak_velocity, v)
-        self.drops = self.drops + 1 if 0.0 < v < self.peak_velocity - STALL_SPEED_DROP else 0
-        self.dropped = self.drops >= STALL_DROPS
+        if 0.0 < v < self.peak_velocity - STALL_SPEED_DROP:
+            self.drops += 1
+            self.drop_time = min(self.drop_time, t)
+        else:
+            self.drops, self.drop_time = 0, math.inf
+        self.dropped = self.drops >= STALL_DROPS and t - self.drop_time >= STALL_DROP_TIME
         return self.dropped or t - self.rise_time > STALL_TIME
 
 
