@@ -64,6 +64,29 @@ def _real_time_collect(out: Path) -> dict:
     return {"rows": rows, "repeats": REPEATS}
 
 
+# Issue #26's targets for a run: within tolerance with the bar held at rest (success), the
+# real-time factor, the graph's latency p99 and the control period's p50 (8 ms: the default is
+# below 250 Hz, docs/real_time.md).
+MIN_REAL_TIME_FACTOR = 0.97
+MAX_LATENCY_P99_MS = 10.0
+MAX_PERIOD_P50_MS = 8.0
+
+
+def meets_targets(r: dict) -> bool:
+    def le(key, bound):
+        v = r.get(key)
+        return v is not None and v <= bound
+
+    rtf = r.get("real_time_factor")
+    return bool(
+        r.get("success")
+        and rtf is not None
+        and rtf >= MIN_REAL_TIME_FACTOR
+        and le("graph_latency_p99_ms", MAX_LATENCY_P99_MS)
+        and le("control_period_p50_ms", MAX_PERIOD_P50_MS)
+    )
+
+
 def _num(x, fmt="{:.2f}") -> str:
     return "–" if x is None else fmt.format(x)
 
@@ -71,7 +94,8 @@ def _num(x, fmt="{:.2f}") -> str:
 def _real_time_table(s: dict) -> str:
     head = (
         "| run | layout, rate | result | error (mm) | real-time factor | control period p50 / p99 "
-        "(ms) | missed periods | graph latency p99 (ms) |\n|---|---|---|---|---|---|---|---|\n"
+        "(ms) | missed periods | graph latency p99 (ms) | targets |\n"
+        "|---|---|---|---|---|---|---|---|---|\n"
     )
     lines = []
     for name, r in s["rows"].items():
@@ -85,9 +109,16 @@ def _real_time_table(s: dict) -> str:
             f"| {name} | {r.get('layout')}, {_num(r.get('control_rate_hz'), '{:g}')} Hz | {result} "
             f"| {mm(r.get('error_m'))} | {_num(r.get('real_time_factor'), '{:.3f}')} | "
             f"{_num(r.get('control_period_p50_ms'))} / {_num(r.get('control_period_p99_ms'))} | "
-            f"{_num(r.get('missed_periods'), '{}')} | {_num(r.get('graph_latency_p99_ms'))} |"
+            f"{_num(r.get('missed_periods'), '{}')} | {_num(r.get('graph_latency_p99_ms'))} | "
+            f"{'met' if meets_targets(r) else 'missed'} |"
         )
-    return head + "\n".join(lines)
+    met = sum(meets_targets(r) for r in s["rows"].values())
+    foot = (
+        f"\n\n{met} of {len(s['rows'])} runs meet every target (success, real-time factor >= "
+        f"{MIN_REAL_TIME_FACTOR}, graph latency p99 <= {MAX_LATENCY_P99_MS:g} ms, control period "
+        f"p50 <= {MAX_PERIOD_P50_MS:g} ms)."
+    )
+    return head + "\n".join(lines) + foot
 
 
 def _budget_table(s: dict) -> str:
