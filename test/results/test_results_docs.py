@@ -61,5 +61,9 @@ def test_a_missing_results_file_is_named(tmp_path):
     for rel in DOC_FILES[1:]:
         (tmp_path / rel).write_text("")
     assert stale_tables(tmp_path) == ["README.md: model_real (results/model_real.json is missing)"]
-    with pytest.raises(FileNotFoundError, match="model_real"):
-        rewrite_tables(tmp_path)
+    # a table with no results yet is left as it is, and named (no traceback from `regrasp
+    # results` after its campaigns ran)
+    missing: list[str] = []
+    assert rewrite_tables(tmp_path, missing) == []
+    assert missing == ["README.md: model_real"]
+    assert (tmp_path / "README.md").read_text().startswith("<!-- results:model_real -->\n<!--")

@@ -223,8 +223,9 @@ def doc_blocks(text: str) -> list[tuple[str, str]]:
     return [(m.group(1), m.group(2)) for m in _BLOCK.finditer(text)]
 
 
-def rewrite_tables(root: Path) -> list[str]:
-    """Write every marked table from its results/ file; returns the files changed."""
+def rewrite_tables(root: Path, missing: list[str] | None = None) -> list[str]:
+    """Write every marked table from its results/ file; returns the files changed. A table whose
+    results/ file does not exist yet is left as it is and named in `missing` ('file: name')."""
     changed = []
     for rel in DOC_FILES:
         path = root / rel
@@ -234,6 +235,10 @@ def rewrite_tables(root: Path) -> list[str]:
             name = m.group(1)
             if name not in REGISTRY:
                 raise KeyError(f"{rel}: table marker for unknown result producer {name!r}")
+            if not (root / RESULTS_DIR / f"{name}.json").is_file():
+                if missing is not None:
+                    missing.append(f"{rel}: {name}")
+                return m.group(0)
             return (
                 MARK_BEGIN.format(name=name)
                 + "\n"

@@ -55,6 +55,14 @@ def run(args) -> int:
             if args.light and p.heavy:
                 continue
             run_producer(p, root)
-    changed = rewrite_tables(root)
+    missing: list[str] = []
+    changed = rewrite_tables(root, missing)
     print(f"regrasp results: tables rewritten in {', '.join(changed) or 'no file'}")
-    return EXIT_OK
+    for m in missing:
+        name = m.rpartition(": ")[2]
+        print(
+            f"regrasp results: table {m} left as it is: no results/{name}.json yet "
+            f"(regrasp results --only {name})",
+            file=sys.stderr,
+        )
+    return EXIT_FAILED if missing else EXIT_OK
