@@ -29,6 +29,26 @@ def cpu_seconds(pid: int | str = "self") -> float | None:
     return (int(fields[11]) + int(fields[12])) / CLK_TCK
 
 
+def child_processes(pid: int) -> dict[str, int]:
+    """The live children of `pid` by a short name ({"render": pid} for the simulator's render
+    worker, the pid itself for any other): helpers whose CPU is not in their parent's figure."""
+    out: dict[str, int] = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat", "rb") as f:
+                ppid = int(f.read().rsplit(b")", 1)[1].split()[1])
+            if ppid != pid:
+                continue
+            with open(f"/proc/{entry}/cmdline", "rb") as f:
+                cmd = f.read().split(b"\0")
+        except (OSError, ValueError, IndexError):
+            continue
+        out["render" if b"regrasp_sim.render_worker" in cmd else entry] = int(entry)
+    return out
+
+
 class CpuBudget:
     def __init__(self, pids: Mapping[str, int]):
         self.pids = dict(pids)

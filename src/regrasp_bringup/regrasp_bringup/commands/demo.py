@@ -402,11 +402,13 @@ def run(args) -> int:
                 remote_recorder="recorder" if recorder_apart else None,
             )
             if launcher is not None:
-                from regrasp_bringup.cpu_budget import CpuBudget
+                from regrasp_bringup.cpu_budget import CpuBudget, child_processes
 
-                budget = CpuBudget(
-                    {**{p.name: p.pid for p in launcher.processes}, "demo": os.getpid()}
-                )
+                procs = {p.name: p.pid for p in launcher.processes}
+                for name, pid in list(procs.items()):  # the render worker beside its simulator
+                    for child, cpid in child_processes(pid).items():
+                        procs[f"{name}/{child}"] = cpid
+                budget = CpuBudget({**procs, "demo": os.getpid()})
             result = session.regrasp(
                 y0,
                 yd,
