@@ -315,9 +315,20 @@ def test_a_composed_launch_runs_its_nodes_in_one_process(ros_context, tmp_path):
     assert processes_of(launcher.launch_id) == []
 
 
-def test_only_the_loops_processes_take_the_real_time_priority():
-    from regrasp_bringup.launcher import HARDWARE_PROCESS, LOOP_NODES, LOOP_PROCESS, is_loop_process
+def test_the_loops_processes_take_the_real_time_priority_and_the_tracker_one_below():
+    from regrasp_bringup.launcher import (
+        HARDWARE_PROCESS,
+        LOOP_NODES,
+        LOOP_PROCESS,
+        is_loop_process,
+        process_priority,
+    )
 
     assert is_loop_process(LOOP_PROCESS) and is_loop_process(HARDWARE_PROCESS)
     assert all(is_loop_process(n) for n in LOOP_NODES)  # per-node, each its own
     assert not is_loop_process("tracker") and not is_loop_process("camera")
+    assert process_priority(LOOP_PROCESS, 20) == process_priority(HARDWARE_PROCESS, 20) == 20
+    assert process_priority("tracker", 20) == 19  # the camera pipeline: below the loop
+    assert process_priority("tracker", 1) == 1
+    assert process_priority("camera", 20) == 0  # a camera source of its own: a driver's
+    assert all(process_priority(n, 0) == 0 for n in (LOOP_PROCESS, "tracker", "camera"))

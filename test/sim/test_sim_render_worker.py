@@ -116,3 +116,25 @@ def test_a_closed_scene_leaves_no_worker():
     scene.close()
     assert worker._proc.poll() is not None
     assert os.path.exists(f"/proc/{worker._proc.pid}") is False
+
+
+@pytest.mark.skipif(not hasattr(os, "SCHED_FIFO"), reason="Linux scheduling policies")
+def test_the_worker_runs_below_a_fifo_simulator_and_batch_beside_a_normal_one():
+    code = (
+        "import os, sys\n"
+        "from regrasp_sim.render_worker import worker_scheduling\n"
+        "if sys.argv[1] != '0':\n"
+        "    try:\n"
+        "        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(int(sys.argv[1])))\n"
+        "    except PermissionError:\n"
+        "        print('unpermitted'); sys.exit(0)\n"
+        "worker_scheduling()\n"
+        "print(os.sched_getscheduler(0), os.sched_getparam(0).sched_priority)\n"
+    )
+    for parent, want in (("20", (os.SCHED_FIFO, 19)), ("0", (os.SCHED_BATCH, 0))):
+        out = subprocess.run(
+            [sys.executable, "-c", code, parent], capture_output=True, text=True, check=True
+        ).stdout.split()
+        if out == ["unpermitted"]:
+            continue  # SCHED_FIFO is not permitted here: only the normal case can be checked
+        assert tuple(map(int, out)) == want, (parent, out)

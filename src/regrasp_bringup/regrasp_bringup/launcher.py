@@ -131,6 +131,19 @@ def is_loop_process(name: str) -> bool:
     return name in (LOOP_PROCESS, HARDWARE_PROCESS) or name in LOOP_NODES
 
 
+def process_priority(name: str, rt_priority: int) -> int:
+    """SCHED_FIFO priority of a process (0: the host's normal scheduling): `rt_priority` for the
+    loop's processes; one below it for the tracker, the camera pipeline that feeds the loop (an
+    object state late by a host's hiccup ends a regrasp in the safe hold), so that the loop still
+    preempts it; none for the rest (a camera source of its own; the simulator's render worker
+    sets its own, render_worker.worker_scheduling)."""
+    if rt_priority <= 0:
+        return 0
+    if is_loop_process(name):
+        return rt_priority
+    return max(rt_priority - 1, 1) if name == "tracker" else 0
+
+
 def process_groups(layout: str, names: Sequence[str]) -> list[tuple[str, list[str]]]:
     """[(process name, [node names])] of a layout, in start order (the loop's process where its
     first node would start)."""
@@ -342,9 +355,7 @@ class Launcher:
             if self.log_dir:
                 out = open(self.log_dir / f"{name}.log", "wb")
                 self._logs.append(out)
-            # SCHED_FIFO for the loop alone: the tracker (and a recorder of its own) at the
-            # host's normal priority, as a robot's camera pipeline runs beside its controllers
-            prio = self.rt_priority if is_loop_process(name) else 0
+            prio = process_priority(name, self.rt_priority)
             popen = subprocess.Popen(
                 argv,
                 env={**env, RT_PRIORITY_VAR: str(prio)},

@@ -1,8 +1,9 @@
 """The result producers of real time (docs/real_time.md, docs/evaluation.md; results_registry.py).
 
 - `real_time`: `regrasp demo --real-time` on this host in the default layout for the six cases of
-  issue #26, the paper's case five times in a row, and the paper's case in the per-node layout;
-  each run's timing and the CPU of each of its processes, idle and over the regrasp.
+  issue #26, the paper's case five times in a row, the paper's case in the per-node layout and
+  without the recorder; each run's timing and the CPU of each of its processes, idle and over the
+  regrasp. Every run but one records its bag, as the demo does by default.
 - `rate_accuracy`: the 1-D and the simulator campaigns of config/manipulator_h_real.yaml, in
   lockstep, at 1 kHz and at the real-time rate on the same draws: what the rate costs in accuracy.
 """
@@ -36,6 +37,7 @@ def _runs() -> dict[str, tuple[str, ...]]:
         runs[f"paper_{k}"] = PAPER
     for layout in OTHER_LAYOUTS:
         runs[f"paper_{layout}"] = (*PAPER, "--layout", layout)
+    runs["paper_no_record"] = (*PAPER, "--no-record")  # what the recorder costs the loop
     return runs
 
 
@@ -159,7 +161,7 @@ register(
         f"layout ({DEFAULT_REAL_TIME_LAYOUT}, {REAL_TIME_CONTROL_RATE_HZ:g} Hz), the paper's "
         f"case {REPEATS} times in a row, and in the other layouts",
         commands=tuple(
-            ("demo", "--real-time", *args, "--no-record", "--out", f"{{out}}/{name}")
+            ("demo", "--real-time", *args, "--out", f"{{out}}/{name}")
             for name, args in RUNS.items()
         ),
         collect=_real_time_collect,

@@ -141,10 +141,21 @@ class RenderWorker:
 def _ignore_sigint() -> None:
     # Ctrl-C belongs to the simulator, which closes the pipe: the worker ends on EOF
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    # A batch task never preempts the task that woke it: the simulator's request returns at once
-    # instead of now and then waiting a render on its own core (Linux; elsewhere as it is).
+    worker_scheduling()
+
+
+def worker_scheduling() -> None:
+    """The worker never preempts the simulator that woke it, so a request returns at once
+    instead of now and then waiting a render on the simulator's own core: under SCHED_FIFO
+    (inherited from a loop process) one priority below it, so that the camera is still served
+    ahead of the host's normal tasks (the simulator waits for a pending frame before it exposes
+    the next); otherwise SCHED_BATCH. Linux; elsewhere the scheduling stays as it is."""
     try:
-        os.sched_setscheduler(0, os.SCHED_BATCH, os.sched_param(0))
+        if os.sched_getscheduler(0) == os.SCHED_FIFO:
+            prio = os.sched_getparam(0).sched_priority
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(max(prio - 1, 1)))
+        else:
+            os.sched_setscheduler(0, os.SCHED_BATCH, os.sched_param(0))
     except (AttributeError, OSError):
         pass
 

@@ -96,7 +96,7 @@ def add_arguments(parser) -> None:
         type=int,
         default=0,
         help="SCHED_FIFO priority of the loop's processes (0: none), as on a robot; the tracker "
-        "runs at the normal priority (docs/real_time.md)",
+        "and the camera's render one below it (launcher.process_priority, docs/real_time.md)",
     )
     parser.add_argument(
         "--nice", type=int, default=0, help="nice value of every node's process (-20..19)"

@@ -57,11 +57,11 @@ DEMO_SECTIONS = (
 )
 
 
-# SCHED_FIFO priority of the loop's processes in real time (launcher.is_loop_process), as a
-# robot's controllers run: a wake-up of the loop preempts the tracker, the render worker and the
-# rest of the host (on this host without it: graph latency p99 10-14 ms, with it 7-10 ms). The
-# loop needs under a core here (docs/real_time.md); where SCHED_FIFO is not permitted the run
-# goes on at the normal priority with a warning. --rt-priority 0: none.
+# SCHED_FIFO priority of the loop's processes in real time (launcher.process_priority), as a
+# robot's controllers run: a wake-up of the loop preempts the rest of the host; the camera's
+# render and the tracker, which feed it, run one below and preempt everything else. The loop
+# needs under a core here (docs/real_time.md); where SCHED_FIFO is not permitted the run goes on
+# at the normal priority with a warning. --rt-priority 0: none.
 DEFAULT_RT_PRIORITY = 20
 # Real time: wall seconds the graph runs with the bar held before the goal, to measure its idle
 # CPU (summary.json's `cpu`).
@@ -148,8 +148,8 @@ def add_arguments(p) -> None:
         type=int,
         default=None,
         help="with --real-time: SCHED_FIFO priority of the loop's processes (default "
-        f"{DEFAULT_RT_PRIORITY}; 0: none), as a robot's control processes run; the tracker runs "
-        "at the normal priority (docs/real_time.md)",
+        f"{DEFAULT_RT_PRIORITY}; 0: none), as a robot's control processes run; the tracker and "
+        "the camera's render one below it (docs/real_time.md)",
     )
     p.add_argument(
         "--timeout",
