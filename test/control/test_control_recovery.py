@@ -79,3 +79,14 @@ def test_nu_over_m_is_estimated_in_the_slide_and_judged_against_the_truth():
     assert est["nominal"] == pytest.approx(0.8 / 0.156)
     assert abs(est["relative_error"]) < 0.02  # nominal is 36 % off
     assert r.success, r.reason
+
+
+def test_a_variant_that_tosses_once_names_its_own_limit_not_recovery_max_tosses():
+    # paper_fixed gets one toss whatever recovery.max_tosses says (4 in this file's config)
+    assert CFG.recovery.max_tosses > 1
+    r = run_regrasp(
+        CFG, controller="paper_fixed", plant_overrides={"toss_scale": 0.7}, record=False
+    )
+    assert not r.success and not r.dropped
+    assert "no toss is left (one toss: this variant does not toss again)" in r.reason, r.reason
+    assert "recovery.max_tosses" not in r.reason

@@ -650,6 +650,12 @@ class RegraspController:
             speed_margin=p.speed_margin,
         )
 
+    def toss_allowance(self) -> str:
+        """The tosses this controller may make, as its failure messages name them."""
+        if not self.options.retoss:
+            return "one toss: this variant does not toss again"
+        return f"recovery.max_tosses {self.p.max_tosses}"
+
     def tosses_left(self, run: Run) -> int:
         if not self.options.retoss:
             return 1 - len(run.tosses)
@@ -783,7 +789,7 @@ class RegraspController:
         left = self.tosses_left(run)
         return self.abort_now(
             m,
-            f"{why}, and no toss is left (recovery.max_tosses {self.p.max_tosses})"
+            f"{why}, and no toss is left ({self.toss_allowance()})"
             if left < 1 or not run.refusal
             else f"{why}; no re-toss can reach it: {run.refusal}",
         )
