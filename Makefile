@@ -77,8 +77,11 @@ lint: setup
 	$(VENV)/bin/ruff format --check $(LINT_PATHS)
 	$(VENV)/bin/mypy
 
+# The real-time runs (marker wall_clock) after the parallel part, alone: beside another test on
+# this 2-core host their graph would miss its deadlines for the neighbour's sake.
 test: setup
-	$(VPY) -m pytest -m "not open_issue" $(XDIST) $(PYTEST_ARGS)
+	$(VPY) -m pytest -m "not open_issue and not wall_clock" $(XDIST) $(PYTEST_ARGS)
+	$(VPY) -m pytest -m "wall_clock and not open_issue" $(PYTEST_ARGS) || [ $$? -eq 5 ]
 	$(MAKE) --no-print-directory colcon-check
 
 # The xfail runs of open issues' known gaps (they say what still falls short; see the reasons).

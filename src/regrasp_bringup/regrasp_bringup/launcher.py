@@ -291,6 +291,8 @@ class Launcher:
         if not 0 <= int(rt_priority) <= 99:
             raise ConfigError(f"rt_priority = {rt_priority!r} is not a priority 0..99")
         self.rt_priority = int(rt_priority)
+        # the signal (SIGINT, SIGTERM) that ended wait(), or None
+        self.signalled: int | None = None
         if not -20 <= int(nice) <= 19:
             raise ConfigError(f"nice = {nice!r} is not a nice value -20..19")
         self.nice = int(nice)
@@ -390,6 +392,7 @@ class Launcher:
         finally:
             for s, h in old.items():
                 signal.signal(s, h)
+            self.signalled = stop["signal"]
         return self.stop()
 
     def _signal_all(self, sig) -> None:

@@ -185,6 +185,11 @@ def run(args) -> int:
     codes = launcher.wait(timeout=args.duration or None)
     interrupted = {0, -signal.SIGINT, -signal.SIGTERM, 130, 143}
     failed = {n: c for n, c in codes.items() if c not in interrupted}
+    if failed and launcher.signalled is not None:
+        # the same Ctrl-C reached the nodes' process groups: one still starting (importing
+        # rclpy's C extension) exits 1 on it, which is the interruption, not a failure
+        print(f"regrasp bringup: interrupted; nodes' exit codes: {failed}", file=sys.stderr)
+        return 128 + int(launcher.signalled)
     if failed:
         print(f"regrasp bringup: nodes failed: {failed}", file=sys.stderr)
         return 1
