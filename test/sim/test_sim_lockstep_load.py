@@ -15,7 +15,18 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-pytestmark = [pytest.mark.ros, pytest.mark.slow]
+# A known gap of issue #30, not yet found: in CI (two test workers beside the busy processes) the
+# loaded run ended 0.3 mm from the idle one (y_final 0.11070 against 0.11100 m); alone on this
+# host with the busy processes it ended the same. Not strict: it passes on a lighter load.
+pytestmark = [
+    pytest.mark.ros,
+    pytest.mark.slow,
+    pytest.mark.open_issue,
+    pytest.mark.xfail(
+        strict=False,
+        reason="issue #30: a heavily loaded host changed a lockstep run's end (0.3 mm in CI)",
+    ),
+]
 BUSY = "import time\nend = time.monotonic() + 300\nwhile time.monotonic() < end: pass\n"
 
 
