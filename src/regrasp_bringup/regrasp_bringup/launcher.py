@@ -74,12 +74,19 @@ DEFAULT_GRACE = 5.0  # s between SIGINT and SIGTERM, and again before SIGKILL
 _PR_SET_PDEATHSIG = 1
 
 
+_STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM}
+
+
 def _die_with_parent() -> None:  # runs in the child between fork and exec
     os.setpgid(0, 0)
     # Ctrl-C in the first moments (issue #28): the child starts with SIGINT ignored, so a stop
     # during its imports cannot end in a KeyboardInterrupt traceback; `regrasp` (cli.main) takes
     # SIGINT back as its first act, and a child still starting is ended by stop()'s SIGTERM.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    # blocked by the parent around the fork (Launcher.start): a SIGINT that came meanwhile is
+    # now ignored, a SIGTERM ends the child before it runs anything
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
     try:
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
     except OSError:
@@ -358,15 +365,23 @@ class Launcher:
                 out = open(self.log_dir / f"{name}.log", "wb")
                 self._logs.append(out)
             prio = process_priority(name, self.rt_priority)
-            popen = subprocess.Popen(
-                argv,
-                env={**env, RT_PRIORITY_VAR: str(prio)},
-                stdin=subprocess.DEVNULL,
-                stdout=out,
-                stderr=subprocess.STDOUT if out else None,
-                preexec_fn=_die_with_parent,
-                close_fds=True,
-            )
+            # A Ctrl-C between fork and exec reached the child while it was still a copy of
+            # this interpreter, which printed a KeyboardInterrupt traceback from threading's
+            # after-fork hook (issue #28): the signals wait, blocked, until the child is its own
+            # process group with SIGINT ignored (_die_with_parent), and here until it started.
+            blocked = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+            try:
+                popen = subprocess.Popen(
+                    argv,
+                    env={**env, RT_PRIORITY_VAR: str(prio)},
+                    stdin=subprocess.DEVNULL,
+                    stdout=out,
+                    stderr=subprocess.STDOUT if out else None,
+                    preexec_fn=_die_with_parent,
+                    close_fds=True,
+                )
+            finally:
+                signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
             self.processes.append(NodeProcess(name, argv, popen))
         return self.processes
 
