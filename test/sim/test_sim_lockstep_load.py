@@ -1,7 +1,10 @@
 """Lockstep results do not depend on the host's load (issue #30): the same simulated regrasp run
 alone and beside processes that keep both cores busy ends the same to the last digit. Lockstep
 waits for every node's answer each period; only its `sim.lockstep_timeout` (wall time) could let
-load in, and a loaded host here answers in milliseconds, not in half a second."""
+load in, and a loaded host here answers in milliseconds, not in half a second. What the simulator
+exposed before the run's reset (a number the wall clock sets while the nodes start) no longer
+reaches the run either: the camera's streams start again at each reset (test_sim_reset_noise.py).
+Twice as many busy processes as cores: CI's two test workers ran beside the first version."""
 
 from __future__ import annotations
 
@@ -15,18 +18,7 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-# A known gap of issue #30, not yet found: in CI (two test workers beside the busy processes) the
-# loaded run ended 0.3 mm from the idle one (y_final 0.11070 against 0.11100 m); alone on this
-# host with the busy processes it ended the same. Not strict: it passes on a lighter load.
-pytestmark = [
-    pytest.mark.ros,
-    pytest.mark.slow,
-    pytest.mark.open_issue,
-    pytest.mark.xfail(
-        strict=False,
-        reason="issue #30: a heavily loaded host changed a lockstep run's end (0.3 mm in CI)",
-    ),
-]
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 BUSY = "import time\nend = time.monotonic() + 300\nwhile time.monotonic() < end: pass\n"
 
 
@@ -42,7 +34,9 @@ def _demo(out: Path) -> dict:
 
 def test_a_lockstep_run_ends_the_same_idle_and_on_a_loaded_host(tmp_path):
     idle = _demo(tmp_path / "idle")
-    loaders = [subprocess.Popen([sys.executable, "-c", BUSY]) for _ in range(os.cpu_count() or 2)]
+    loaders = [
+        subprocess.Popen([sys.executable, "-c", BUSY]) for _ in range(2 * (os.cpu_count() or 2))
+    ]
     try:
         time.sleep(0.5)
         loaded = _demo(tmp_path / "loaded")

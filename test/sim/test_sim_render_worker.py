@@ -47,7 +47,7 @@ def _run(scene: Scene, periods: int) -> list:
 def test_the_workers_frames_are_the_simulators_own(pixel_noise):
     own, far = _scene(pixel_noise), _scene(pixel_noise)
     try:
-        far.render_in_worker(RenderWorker(far.scene_kwargs, far.noise_state()))
+        far.render_in_worker(RenderWorker(far.scene_kwargs))
         a, b = _run(own, 150), _run(far, 150)
     finally:
         own.close()
@@ -65,7 +65,7 @@ def test_the_workers_frames_are_the_simulators_own(pixel_noise):
 def test_a_frame_still_rendering_comes_with_a_later_period():
     scene = _scene(0.0)
     try:
-        scene.render_in_worker(RenderWorker(scene.scene_kwargs, scene.noise_state()))
+        scene.render_in_worker(RenderWorker(scene.scene_kwargs))
         scene.reset(0.1)
         assert scene._pending_frame is not None  # the reset's exposure went to the worker
         for _ in range(50):
@@ -92,7 +92,7 @@ def test_the_worker_ends_with_its_simulator_killed():
         from test_sim_render_worker import _scene
         from regrasp_sim.render_worker import RenderWorker
         s = _scene(0.0)
-        w = RenderWorker(s.scene_kwargs, s.noise_state())
+        w = RenderWorker(s.scene_kwargs)
         print(w._proc.pid, flush=True)
         os.kill(os.getpid(), 9)
         """
@@ -111,7 +111,7 @@ def test_the_worker_ends_with_its_simulator_killed():
 
 def test_a_closed_scene_leaves_no_worker():
     scene = _scene(0.0)
-    worker = RenderWorker(scene.scene_kwargs, scene.noise_state())
+    worker = RenderWorker(scene.scene_kwargs)
     scene.render_in_worker(worker)
     scene.close()
     assert worker._proc.poll() is not None

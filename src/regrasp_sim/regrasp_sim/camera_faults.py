@@ -27,11 +27,17 @@ class CameraFaults:
     def __init__(self, injection: SimInjection, seed: int = 0):
         self.drop = float(injection.frame_drop)
         self.freeze_phase = injection.frame_freeze
-        self._rng = random.Random(f"frame-drop-{seed}")
-        self.freeze_from = math.nan  # sim time the freeze started (nan: not yet)
+        self._seed = seed
+        self.restart()
         self.last = None  # the last frame taken
         self.dropped = 0
         self.repeated = 0
+
+    def restart(self) -> None:
+        """At a reset: the drops' stream from its start, so that a run's faults do not depend on
+        the frames exposed before it (in lockstep, a number the wall clock sets)."""
+        self._rng = random.Random(f"frame-drop-{self._seed}")
+        self.freeze_from = math.nan  # a frame_freeze acts once per regrasp
 
     @property
     def active(self) -> bool:
@@ -74,13 +80,19 @@ class CameraImperfections:
         self.jitter = spec.jitter
         self.false_rate = spec.false_rate
         self.false_spread = spec.false_spread
-        self._rng = random.Random(f"camera-{seed}")
-        self._false_rng = random.Random(f"camera-false-{seed}")
         self.tracker_time = spec.tracker_time if tracker_time else 0.0
-        self._tracker_rng = random.Random(f"camera-tracker-{seed}")
-        self._busy_until = -math.inf  # the tracker is busy with the frame before until then
+        self._seed = seed
+        self.restart()
         self.dropped = 0
         self.false_detections = 0
+
+    def restart(self) -> None:
+        """At a reset: every stream from its start (as CameraFaults.restart)."""
+        seed = self._seed
+        self._rng = random.Random(f"camera-{seed}")
+        self._false_rng = random.Random(f"camera-false-{seed}")
+        self._tracker_rng = random.Random(f"camera-tracker-{seed}")
+        self._busy_until = -math.inf  # the tracker is busy with the frame before until then
 
     @property
     def active(self) -> bool:

@@ -12,8 +12,8 @@ physics, else the next one's: on the wall clock a frame may leave up to a period
 camera's latency says).
 
 A frame is the one the simulator's own Scene.render() gives for the same poses, pixel for pixel
-(the pixel noise too: the worker's Scene takes over the parent's noise stream where it stands,
-and nothing else draws from that stream). Lockstep runs render in the simulator's process: one
+(the pixel noise too: each exposure's noise comes from the stream of its index since the reset,
+which the poses carry). Lockstep runs render in the simulator's process: one
 process, nothing to wait for.
 
 The worker ends when its pipe closes (the simulator stopped or died) and ignores SIGINT, which
@@ -48,11 +48,10 @@ def _serve(conn: Connection) -> None:
     from regrasp_sim.scene import Scene
 
     try:
-        scene_kwargs, noise_state = conn.recv()
+        scene_kwargs = conn.recv()
     except EOFError:
         return
-    scene = Scene(**scene_kwargs)
-    scene._rng.bit_generator.state = noise_state  # the pixel noise goes on where the parent's was
+    scene = Scene(**scene_kwargs)  # the pixel noise: each exposure's own (render_poses' index)
     try:
         scene.reset(scene_kwargs["bar"].length / 2.0)
         conn.send(("ready", scene.cam.height, scene.cam.width))
@@ -76,7 +75,7 @@ class RenderWorker:
     """The parent's end: `request(poses)` (Scene.render_poses()) starts a frame, `collect()`
     waits for it: (image, (top, bottom, contact) marker pixels)."""
 
-    def __init__(self, scene_kwargs: dict, noise_state: dict):
+    def __init__(self, scene_kwargs: dict):
         # A fresh interpreter (no fork of a process holding DDS threads; multiprocessing's spawn
         # would import the parent's __main__ again), talking over a socket pair.
         mine, theirs = socket.socketpair()
@@ -89,7 +88,7 @@ class RenderWorker:
         theirs.close()
         self._conn = Connection(mine.detach())
         self.pending = False
-        self._conn.send((scene_kwargs, noise_state))
+        self._conn.send(scene_kwargs)
         msg = self._recv(START_TIMEOUT_S, "start")
         _, self.height, self.width = msg
 

@@ -263,6 +263,10 @@ def bar_urdf(bar: Bar, section: str) -> str:
     )
 
 
+# sim.seed as a SeedSequence entropy word (non-negative)
+_SEED_MASK = (1 << 63) - 1
+
+
 def world_of(realism, seed: int):
     """The run's draws (arm gain, tilt, friction phase) for `sim.seed`: those of the 1-D plant
     for the same seed, from the same stream."""
@@ -390,7 +394,12 @@ class Scene:
         Path(self._urdf).write_text(_camera_only_visuals(urdf_path(sim.arm, self.jaw).read_text()))
         self._bar_urdf = Path(self._tmp.name) / "bar.urdf"
         self._bar_urdf.write_text(bar_urdf(bar, sim.bar_section))
-        self._rng = np.random.default_rng(sim.seed)
+        # The pixel noise of exposure k since the last reset comes from its own stream,
+        # (sim.seed, k): a run's frames do not depend on how many the simulator exposed before
+        # the reset (in lockstep that number is the wall clock's: the nodes' start), and a render
+        # worker draws the same noise from the index alone.
+        self._exposures = 0  # exposures since the last reset
+        self._noise_index = 0  # the exposure the next render() shows
         self._background = None
         # The camera's schedule: exposures at the physics steps nearest k / rate (any rate).
         self.schedule = (
@@ -541,19 +550,16 @@ class Scene:
         self._jaw_holding = False
         self._collect_frame()  # a frame of the world before the reset: dropped with the others
         self._frames = []
+        self._exposures = 0
         self._next_exposure = 0
         self._next_exposure_step = self._blur_steps
         self._expose_due()
 
     def render_in_worker(self, worker) -> None:
         """Render every later exposure in `worker` (a render_worker.RenderWorker built from
-        `scene_kwargs` and `noise_state()`): the same frames, the render's CPU off this process.
+        `scene_kwargs`): the same frames, the render's CPU off this process.
         The scene closes it."""
         self._worker = worker
-
-    def noise_state(self) -> dict:
-        """Where the pixel noise's stream stands (a render worker goes on from there)."""
-        return self._rng.bit_generator.state
 
     def close(self) -> None:
         if self._worker is not None:
@@ -750,6 +756,8 @@ class Scene:
             return
         # the exposure started that much before the state it shows
         stamp = self.time - self._blur_steps * self.sim.physics_dt
+        self._noise_index = self._exposures
+        self._exposures += 1
         if self._worker is not None:
             self._collect_frame()  # one frame at a time in the worker
             self._worker.request(self.render_poses())
@@ -764,15 +772,16 @@ class Scene:
 
     def render_poses(self) -> tuple:
         """What a render needs of the world: the movable joints' positions (the arm's and the
-        jaws', in pybullet's order), the bar's base position and orientation."""
+        jaws', in pybullet's order), the bar's base position and orientation, and the exposure's
+        index since the reset (its pixel noise)."""
         c, h = self._cid, self.h
         pos, orn = pb.getBasePositionAndOrientation(h.bar, physicsClientId=c)
         states = pb.getJointStates(h.arm, h.movable_idx, physicsClientId=c)
-        return tuple(s[0] for s in states), pos, orn
+        return tuple(s[0] for s in states), pos, orn, self._noise_index
 
     def set_render_poses(self, poses: tuple) -> None:
         """The world as `render_poses()` gave it (a render worker's twin scene; no velocities)."""
-        joints, pos, orn = poses
+        joints, pos, orn, self._noise_index = poses
         c, h = self._cid, self.h
         for i, q in zip(h.movable_idx, joints, strict=True):
             pb.resetJointState(h.arm, i, q, 0.0, physicsClientId=c)
@@ -959,10 +968,8 @@ class Scene:
             # On the rendered strip only: drawing it for every pixel of a VGA frame took 12 ms, and
             # the dark background cannot reach any marker's saturation or value with it.
             part = img[:, c0:c1]
-            noise = (
-                self._rng.standard_normal(part.shape, dtype=np.float32)
-                * self.camera_cfg.pixel_noise
-            )
+            rng = np.random.default_rng((self.sim.seed & _SEED_MASK, self._noise_index))
+            noise = rng.standard_normal(part.shape, dtype=np.float32) * self.camera_cfg.pixel_noise
             img[:, c0:c1] = np.clip(part + noise, 0, 255).astype(np.uint8)
         return CameraFrame(img, self.time, markers, self._y_and_rate()[0])
 

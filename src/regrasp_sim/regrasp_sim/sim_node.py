@@ -97,7 +97,7 @@ class SimNode(Node):
             from regrasp_sim.render_worker import RenderWorker
 
             scene = self.scene
-            scene.render_in_worker(RenderWorker(scene.scene_kwargs, scene.noise_state()))
+            scene.render_in_worker(RenderWorker(scene.scene_kwargs))
         # in lockstep the simulator waits for the tracker, whose time is then free: add it here
         self.camera_imperfections = CameraImperfections(
             spec, self.sim.seed, tracker_time=self.sim.lockstep
@@ -458,7 +458,10 @@ class SimNode(Node):
         try:
             base = self.sim_time + self.sim.control_period
             self.scene.reset(request.y)
-            self.camera_faults.freeze_from = math.nan  # a frame_freeze acts once per regrasp
+            # the camera's streams from their start: what a run sees does not depend on how
+            # long the graph ran before it
+            self.camera_faults.restart()
+            self.camera_imperfections.restart()
         except ValueError as exc:
             response.success, response.message = False, str(exc)
             self.get_logger().error(f"reset refused: {exc}")
