@@ -76,16 +76,17 @@ def _ctrl_c(argv: list[str], after_s: float, tmp_path) -> tuple[int, str]:
 
 
 SLOW = pytest.mark.slow
+SIM = pytest.mark.sim  # the graph's simulator node (PyBullet)
 BRINGUP = ["bringup", "--duration", "30"]
 DEMO = ["demo", "--no-record", "--out", "{tmp}/demo"]
 CASES = [
-    pytest.param(BRINGUP, 0.3, id="bringup-multi@0.3s"),
-    pytest.param(BRINGUP, 1.5, id="bringup-multi@1.5s", marks=SLOW),
-    pytest.param(BRINGUP, 4.0, id="bringup-multi@4s", marks=SLOW),
+    pytest.param(BRINGUP, 0.3, id="bringup-multi@0.3s", marks=SIM),
+    pytest.param(BRINGUP, 1.5, id="bringup-multi@1.5s", marks=(SLOW, SIM)),
+    pytest.param(BRINGUP, 4.0, id="bringup-multi@4s", marks=(SLOW, SIM)),
     pytest.param(["bringup", "--in-process", "--duration", "30"], 1.0, id="bringup-in-process@1s",
-                 marks=SLOW),
-    pytest.param(DEMO, 0.5, id="demo@0.5s"),
-    pytest.param(DEMO, 4.0, id="demo@4s", marks=SLOW),
+                 marks=(SLOW, SIM)),
+    pytest.param(DEMO, 0.5, id="demo@0.5s", marks=SIM),
+    pytest.param(DEMO, 4.0, id="demo@4s", marks=(SLOW, SIM)),
     pytest.param(["sweep", "--config", "config/sim_paper.yaml", "--n", "200", "--workers", "2",
                   "--quiet", "--no-plots", "--out", "{tmp}/sweep"], 2.0, id="sweep-pool@2s"),
     pytest.param(["model", "--config", "config/sim_paper.yaml", "--out", "{tmp}/model"], 0.6,

@@ -8,6 +8,13 @@ from __future__ import annotations
 import numpy as np
 from test_sim_render_worker import _run, _scene
 
+from regrasp_sim.scene import Scene
+
+
+def _close(*scenes: Scene) -> None:
+    for s in scenes:
+        s.close()
+
 
 def test_the_frames_after_a_reset_are_the_same_whatever_came_before():
     fresh, used = _scene(2.0), _scene(2.0)
@@ -18,8 +25,7 @@ def test_the_frames_after_a_reset_are_the_same_whatever_came_before():
         assert used.take_frames(wait=True)
         a, b = _run(fresh, 60), _run(used, 60)
     finally:
-        fresh.close()
-        used.close()
+        _close(fresh, used)
     assert len(a) == len(b) > 10
     for x, y in zip(a, b, strict=True):
         assert x.stamp == y.stamp and np.array_equal(x.image, y.image)
@@ -30,8 +36,7 @@ def test_each_exposure_has_noise_of_its_own():
     try:
         a, b = _run(noisy, 20), _run(clean, 20)
     finally:
-        noisy.close()
-        clean.close()
+        _close(noisy, clean)
     pairs = zip(a[:2], b[:2], strict=True)
     noise = [x.image.astype(np.int16) - y.image.astype(np.int16) for x, y in pairs]
     assert noise[0].any() and noise[1].any()
