@@ -54,7 +54,7 @@ from regrasp_bringup.graph import (
     node_parameters,
     spec_of,
 )
-from regrasp_common.node_main import EXECUTOR_VAR, NICE_VAR, RT_PRIORITY_VAR
+from regrasp_common.node_main import EXECUTOR_VAR, NICE_VAR, RT_PRIORITY_VAR, priority_below
 from regrasp_common.ros_env import child_environment
 
 LAUNCH_ID_VAR = "REGRASP_LAUNCH_ID"
@@ -148,7 +148,7 @@ def process_priority(name: str, rt_priority: int) -> int:
         return 0
     if is_loop_process(name):
         return rt_priority
-    return max(rt_priority - 1, 1) if name == "tracker" else 0
+    return priority_below(rt_priority) if name == "tracker" else 0
 
 
 def process_groups(layout: str, names: Sequence[str]) -> list[tuple[str, list[str]]]:

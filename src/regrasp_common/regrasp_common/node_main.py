@@ -99,6 +99,12 @@ def spin_until(executor, predicate, timeout_s: float, step_s: float = 0.01, cont
     return True
 
 
+def priority_below(priority: int) -> int:
+    """The SCHED_FIFO priority just below `priority` (what feeds a loop at `priority` runs at, so
+    that the loop still preempts it), at least 1; 0 (none) for none."""
+    return max(int(priority) - 1, 1) if priority > 0 else 0
+
+
 def set_rt_priority(priority: int) -> str:
     """Put this process (and the threads it starts later: DDS's) under SCHED_FIFO at `priority`,
     as a robot's control processes run; returns why not, empty when done. Priority 0: no change."""

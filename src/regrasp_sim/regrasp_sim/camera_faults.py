@@ -37,7 +37,8 @@ class CameraFaults:
         """At a reset: the drops' stream from its start, so that a run's faults do not depend on
         the frames exposed before it (in lockstep, a number the wall clock sets)."""
         self._rng = random.Random(f"frame-drop-{self._seed}")
-        self.freeze_from = math.nan  # a frame_freeze acts once per regrasp
+        # sim time the freeze started (nan: not yet; a frame_freeze acts once per regrasp)
+        self.freeze_from = math.nan
 
     @property
     def active(self) -> bool:

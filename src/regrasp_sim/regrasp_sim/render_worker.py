@@ -32,6 +32,8 @@ from multiprocessing.connection import Connection
 
 import numpy as np
 
+from regrasp_common.node_main import priority_below
+
 # Seconds the simulator waits for its worker to start (a spawned interpreter, pybullet, a Scene)
 # and for one frame; past them the worker is taken for dead.
 START_TIMEOUT_S = 60.0
@@ -151,8 +153,8 @@ def worker_scheduling() -> None:
     the next); otherwise SCHED_BATCH. Linux; elsewhere the scheduling stays as it is."""
     try:
         if os.sched_getscheduler(0) == os.SCHED_FIFO:
-            prio = os.sched_getparam(0).sched_priority
-            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(max(prio - 1, 1)))
+            below = priority_below(os.sched_getparam(0).sched_priority)
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(below))
         else:
             os.sched_setscheduler(0, os.SCHED_BATCH, os.sched_param(0))
     except (AttributeError, OSError):

@@ -650,6 +650,11 @@ class RegraspController:
             speed_margin=p.speed_margin,
         )
 
+    @property
+    def max_tosses(self) -> int:
+        """The tosses of a regrasp: recovery.max_tosses, one for a variant that does not re-toss."""
+        return self.p.max_tosses if self.options.retoss else 1
+
     def toss_allowance(self) -> str:
         """The tosses this controller may make, as its failure messages name them."""
         if not self.options.retoss:
@@ -657,9 +662,7 @@ class RegraspController:
         return f"recovery.max_tosses {self.p.max_tosses}"
 
     def tosses_left(self, run: Run) -> int:
-        if not self.options.retoss:
-            return 1 - len(run.tosses)
-        return self.p.max_tosses - len(run.tosses)
+        return self.max_tosses - len(run.tosses)
 
     def _plan(self, run: Run, y: float) -> TossPlan:
         """The tosses from y to the final catch point y'_d, within the tosses left."""
@@ -743,7 +746,7 @@ class RegraspController:
             )
         )
         n = len(run.tosses)
-        count = f"toss {n} of at most {p.max_tosses if self.options.retoss else 1}: "
+        count = f"toss {n} of at most {self.max_tosses}: "
         if self.options.open_loop_toss:
             v = release_velocity(m.y, aim, p.mass, f_min, p.brake_accel)
             run.open_loop_time = v / p.open_loop_accel
