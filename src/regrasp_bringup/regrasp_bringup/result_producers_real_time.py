@@ -37,7 +37,7 @@ def _runs() -> dict[str, tuple[str, ...]]:
         runs[f"paper_{k}"] = PAPER
     for layout in OTHER_LAYOUTS:
         runs[f"paper_{layout}"] = (*PAPER, "--layout", layout)
-    runs["paper_no_record"] = (*PAPER, "--no-record")  # what the recorder costs the loop
+    runs["paper_no_record"] = (*PAPER, "--no-record")  # the loop without the recorder beside it
     return runs
 
 
@@ -159,7 +159,7 @@ register(
         name="real_time",
         description="`regrasp demo --real-time` on this host: the six cases in the default "
         f"layout ({DEFAULT_REAL_TIME_LAYOUT}, {REAL_TIME_CONTROL_RATE_HZ:g} Hz), the paper's "
-        f"case {REPEATS} times in a row, and in the other layouts",
+        f"case {REPEATS} times in a row, in the other layouts, and without the bag recorded",
         commands=tuple(
             ("demo", "--real-time", *args, "--out", f"{{out}}/{name}")
             for name, args in RUNS.items()

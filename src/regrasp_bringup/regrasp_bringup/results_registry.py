@@ -12,7 +12,9 @@ summary as a markdown table. Each table stands in the docs between
 
 `regrasp results` (`make results`) reruns the producers and rewrites the tables; `regrasp results
 --tables` only rewrites the tables from results/; `regrasp results --check` exits 1 when a table
-in the docs differs from its results/ file (the test suite does the same). Add a producer with
+in the docs differs from its results/ file (the test suite does the same), and names every result
+whose sources changed since it ran (each results/<name>.json records them: results_code);
+`--check --strict` exits 1 on such a stale result too. Add a producer with
 `register(Producer(...))` in regrasp_bringup/result_producers.py (or in a module of your own
 listed in PRODUCER_MODULES there).
 """
@@ -148,6 +150,9 @@ def repo_root() -> Path:
 
 def run_producer(p: Producer, root: Path, log=sys.stderr) -> dict:
     """Run a producer's commands into a scratch directory; write results/<name>.json (+ plots)."""
+    from regrasp_bringup.results_code import code_record
+
+    code = code_record(p, root)  # the sources as they run (results_code)
     scratch = Path(tempfile.mkdtemp(prefix=f"regrasp-results-{p.name}-"))
     t0 = time.monotonic()
     try:
@@ -170,6 +175,7 @@ def run_producer(p: Producer, root: Path, log=sys.stderr) -> dict:
             ],
             "wall_time_s": round(time.monotonic() - t0, 1),
             **summary,
+            "code": code,
         }
         dst = root / RESULTS_DIR
         dst.mkdir(exist_ok=True)

@@ -1,6 +1,7 @@
-"""`regrasp results [--only A,B] [--light] [--tables] [--check]`: rerun the campaigns and demo
-cases behind the figures of README.md and docs/, write their summaries under results/ and rewrite
-the marked tables from them (regrasp_bringup.results_registry)."""
+"""`regrasp results [--only A,B] [--light] [--tables] [--check [--strict]]`: rerun the campaigns
+and demo cases behind the figures of README.md and docs/, write their summaries under results/
+(with the digest of their sources: regrasp_bringup.results_code) and rewrite the marked tables
+from them (regrasp_bringup.results_registry)."""
 
 from __future__ import annotations
 
@@ -20,13 +21,20 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "--check",
         action="store_true",
-        help="exit 1 when a table in the docs differs from its results/ file",
+        help="exit 1 when a table in the docs differs from its results/ file; name every "
+        "result whose sources changed since it ran",
+    )
+    parser.add_argument(
+        "--strict",
+        action="store_true",
+        help="with --check: exit 1 on a stale result too (its sources changed since it ran)",
     )
     parser.add_argument("--list", action="store_true", help="list the producers")
 
 
 def run(args) -> int:
     from regrasp_bringup import result_producers  # noqa: F401  (registers the producers)
+    from regrasp_bringup.results_code import stale_results
     from regrasp_bringup.results_registry import (
         REGISTRY,
         repo_root,
@@ -44,11 +52,20 @@ def run(args) -> int:
     bad = [n for n in names if n not in REGISTRY]
     if bad:
         raise ConfigError(f"--only {bad[0]!r}: not a producer; known: {', '.join(REGISTRY)}")
+    if args.strict and not args.check:
+        raise ConfigError("--strict: only with --check")
     if args.check:
         stale = stale_tables(root)
         for s in stale:
             print(f"regrasp results: stale table {s}", file=sys.stderr)
-        return EXIT_FAILED if stale else EXIT_OK
+        old = stale_results(root, REGISTRY, names)
+        for s in old:
+            print(
+                f"regrasp results: stale result {s}; rerun `regrasp results --only "
+                f"{s.partition(':')[0]}`",
+                file=sys.stderr,
+            )
+        return EXIT_FAILED if stale or (args.strict and old) else EXIT_OK
     if not args.tables:
         for n in names:
             p = REGISTRY[n]
