@@ -46,8 +46,6 @@
       arm_delay: 0.035
     loop:
       control_rate: 1000.0
-      object_state_rate: 60.0       # the camera's rate (plant.camera_rate)
-      object_state_latency: 0.03    # its nominal latency: the stale count allows for it
     supervision:
       tracking_timeout: 0.15        # a 60 Hz camera 30 ms late, a dropped frame or two
       goal_tolerance: 0.002
@@ -60,8 +58,6 @@
     plant:
       dt: 0.001                      # the 1-D plant locates its switches inside a step
       duration: 5.0
-      camera_rate: 60.0
-      camera_latency: 0.03
       camera_noise: 0.0005
       velocity_window: 3
     controller:
@@ -70,7 +66,7 @@
     realism:
       arm_profile: manipulator_h
       arm: true                      # limits, 8 ms command cycle, delay, lag, gain error
-      camera_latency: true           # plant.camera_latency / camera.latency
+      camera_latency: true           # camera.latency on the plant's camera
       camera_jitter: true
       camera_jitter_std: 0.005
       camera_noise: true             # plant.camera_noise / camera.pixel_noise
@@ -115,7 +111,7 @@
       lever_arm: 0.05                # m: pad force = servo torque / lever arm
       torque_limit: 8.4              # N m (MX-106R stall torque at 12 V)
     camera:
-      rate: 62.5                     # the simulator steps 1 ms: 16 ms frames, the nearest to 60 Hz
+      rate: 60.0                     # the simulator, the 1-D plant and the controller alike
       width: 640                     # VGA, as USB cameras at 30-90 frames/s come
       height: 480
       fov: 50.0

@@ -41,8 +41,6 @@
       hold_safety_factor: 2.0
     loop:
       control_rate: 1000.0
-      object_state_rate: 60.0
-      object_state_latency: 0.03
     supervision:
       goal_tolerance: 0.002
       hold_tolerance: 0.0002
@@ -54,8 +52,6 @@
     plant:
       dt: 0.0001
       duration: 5.0
-      camera_rate: 1000.0
-      camera_latency: 0.0
       camera_noise: 0.0
       velocity_window: 1
     controller:

@@ -42,7 +42,6 @@
       hold_safety_factor: 2.0
     loop:
       control_rate: 1000.0
-      object_state_rate: 200.0
     supervision:
       tracking_timeout: 0.1
       goal_tolerance: 0.002
@@ -55,8 +54,6 @@
     plant:
       dt: 0.0001
       duration: 5.0
-      camera_rate: 1000.0
-      camera_latency: 0.0
       camera_noise: 0.0
       velocity_window: 1
     controller:

@@ -236,3 +236,33 @@ def test_duration_bounds(tmp_path, capsys, argv, named):
     if argv[0] == "demo":
         argv = argv + ["--out", str(tmp_path / "out")]
     _one_line_exit_2(capsys, argv, named, tmp_path=tmp_path)
+
+
+@pytest.mark.parametrize(
+    "old, new",
+    [
+        ("loop.object_state_rate", "camera.rate"),
+        ("loop.object_state_latency", "camera.latency"),
+        ("plant.camera_rate", "camera.rate"),
+        ("plant.camera_latency", "camera.latency"),
+    ],
+)
+def test_the_cameras_rate_and_latency_are_one_fact(old, new, tmp_path):
+    """One camera, one set of keys (config.ONE_CAMERA_FACT): a file or an override that says it
+    again under an earlier key is refused, naming both keys and the values it gave."""
+    import yaml
+
+    from regrasp_common.config import load_config, read_yaml, with_overrides
+
+    src = ROOT / "config" / "sim_camera60_latency30.yaml"
+    section, key = old.split(".")
+    data = read_yaml(src)
+    data.setdefault(section, {})[key] = 1000.0 if key.endswith("rate") else 0.0
+    path = tmp_path / "twice.yaml"
+    path.write_text(yaml.safe_dump({"/**": {"ros__parameters": data}}))
+    with pytest.raises(ConfigError, match=rf"{old} = .* and {new} = .*set {new} only"):
+        load_config(path)
+    with pytest.raises(ConfigError, match=rf"{old} = .*set {new} only"):
+        with_overrides(load_config(src), {old: 1000.0})
+    cfg = load_config(src)  # the shipped file says it once: every reader sees 60 Hz and 30 ms
+    assert (cfg.camera.rate, cfg.camera.latency) == (60.0, 0.03)

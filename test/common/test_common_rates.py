@@ -41,7 +41,7 @@ def test_real_time_defaults_to_the_hardware_rate_and_lockstep_keeps_the_configs(
 
 
 def test_a_rate_below_the_cameras_is_refused_naming_both():
-    with pytest.raises(ConfigError, match=r"150 Hz is below loop.object_state_rate = 200 Hz"):
+    with pytest.raises(ConfigError, match=r"150 Hz is below camera.rate = 200 Hz"):
         check_control_rate(_cfg(), 150.0)
     check_control_rate(_cfg(CAM60), 125.0)  # a 60 Hz camera serves a 125 Hz loop
 

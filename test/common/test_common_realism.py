@@ -166,7 +166,7 @@ def test_the_real_file_turns_everything_on_and_each_switch_alone():
     assert r.arm_profile == "manipulator_h"
     assert cfg.bar.length == 0.35 and cfg.bar.mass == 0.058
     assert (cfg.friction.nu, cfg.friction.mu) == (0.39, 0.404)
-    assert cfg.plant.camera_rate == 60.0 and cfg.plant.camera_latency == 0.03
+    assert cfg.camera.rate == 60.0 and cfg.camera.latency == 0.03
     one = r.only("jaw_bus")
     assert one.enabled() == ("jaw_bus",)
     assert jaw_spec(one).bus_rate == 250.0 and jaw_spec(one).force_step == 0.0

@@ -17,8 +17,10 @@ CONFIG_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."
 
 CFG = load_config(os.path.join(CONFIG_DIR, "sim_paper.yaml"))
 # The paper's timing: release when E is within 3.5e-8 of the initial gap (the law converges only
-# asymptotically); every other value is the file's (impulse 1 ms, braking 100 m/s^2, f_min 0.115 N).
-PAPER_TIMING = with_overrides(CFG, {"energy.release_tolerance": 3.5e-8})
+# asymptotically), and the paper's simulation, which fed its controller the state every 1 ms (the
+# file's camera is the simulator's 200 Hz one); every other value is the file's (impulse 1 ms,
+# braking 100 m/s^2, f_min 0.115 N).
+PAPER_TIMING = with_overrides(CFG, {"energy.release_tolerance": 3.5e-8, "camera.rate": 1000.0})
 # The paper's algorithm with eq. (9)'s sign fixed (as printed the bar slides out in the toss).
 PAPER_FIXED = dataclasses.replace(
     PRESETS["paper"], hold_force_as_printed=False, hold_safety_factor=None

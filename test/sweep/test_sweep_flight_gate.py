@@ -35,8 +35,8 @@ def _draw_240(cfg):
         12,
         parse_mismatch("mass=0.3,mu=0.2,nu=0.2"),
         cfg.plant.camera_noise,
-        cfg.loop.object_state_rate,
-        cfg.plant.camera_latency,
+        cfg.camera.rate,
+        cfg.camera.latency,
     )
     return draws[DRAW]
 

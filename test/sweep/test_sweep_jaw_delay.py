@@ -29,8 +29,8 @@ def test_jaws_faster_than_told_never_drop_the_bar(controller):
         12,
         parse_mismatch("mass=0.3,mu=0.2,nu=0.2"),
         cfg.plant.camera_noise,
-        cfg.loop.object_state_rate,
-        cfg.plant.camera_latency,
+        cfg.camera.rate,
+        cfg.camera.latency,
     )
     # draw 8: a short re-toss released 3 cm below the bar's end; with the filter holding the bar
     # for the told delay and nothing more, it left the jaws at their end (both controllers)

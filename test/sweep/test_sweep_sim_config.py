@@ -14,11 +14,11 @@ def test_effective_config_carries_the_overrides_for_every_node(tmp_path):
     dst = tmp_path / "config.yaml"
     write_effective_config(
         os.path.join(CONFIG_DIR, "manipulator_h_real.yaml"),
-        {"loop.object_state_rate": 62.5, "supervision.settle_time": 0.25, "camera.latency": 0.02},
+        {"camera.rate": 62.5, "supervision.settle_time": 0.25, "camera.latency": 0.02},
         dst,
     )
     cfg = load_config(dst)
-    assert cfg.loop.object_state_rate == 62.5 and cfg.supervision.settle_time == 0.25
+    assert cfg.camera.rate == 62.5 and cfg.supervision.settle_time == 0.25
     raw = read_yaml(dst)
     assert raw["camera"]["latency"] == 0.02 and raw["camera"]["rate"] == 62.5
     assert (

@@ -41,16 +41,11 @@ def check_control_rate(cfg, rate_hz: float, gripper_state_timeout: float = 0.05)
     Returns the config as the nodes will read it."""
     if not (isinstance(rate_hz, (int, float)) and math.isfinite(rate_hz) and rate_hz > 0.0):
         raise ConfigError(f"--control-rate = {rate_hz!r} Hz must be a positive number")
-    camera = getattr(cfg, "camera", None)
-    rates = [("loop.object_state_rate", cfg.loop.object_state_rate)]
-    if camera is not None and getattr(camera, "enabled", True):
-        rates.append(("camera.rate", camera.rate))
-    for key, camera_rate in rates:
-        if rate_hz < camera_rate - 1e-9:
-            raise ConfigError(
-                f"--control-rate = {rate_hz:g} Hz is below {key} = {camera_rate:g} Hz: the control "
-                "loop must run at least at the camera's rate"
-            )
+    if rate_hz < cfg.camera.rate - 1e-9:
+        raise ConfigError(
+            f"--control-rate = {rate_hz:g} Hz is below camera.rate = {cfg.camera.rate:g} Hz: the "
+            "control loop must run at least at the camera's rate"
+        )
     period = 1.0 / rate_hz
     if period * MIN_TIMEOUT_PERIODS > gripper_state_timeout:
         raise ConfigError(

@@ -18,8 +18,10 @@ from __future__ import annotations
 
 import ast
 import hashlib
+import json
 from pathlib import Path
 
+RESULTS_DIR = "results"
 SRC_DIR = "src"
 CONFIG_DIR = "config"
 # In a closure, these mean the command starts nodes by name (regrasp_bringup.executables).
@@ -133,14 +135,13 @@ def changed_sources(recorded: dict, current: dict) -> list[str]:
 def stale_results(root: Path, registry: dict, names=None) -> list[str]:
     """'name: why' for each result whose recorded sources are not today's (or that records
     none, or is missing)."""
-    from regrasp_bringup.results_registry import RESULTS_DIR, load_result
-
     out = []
     for name in names or list(registry):
-        if not (root / RESULTS_DIR / f"{name}.json").is_file():
+        path = root / RESULTS_DIR / f"{name}.json"
+        if not path.is_file():
             out.append(f"{name}: results/{name}.json is missing")
             continue
-        recorded = load_result(root, name).get("code")
+        recorded = json.loads(path.read_text()).get("code")
         if not recorded:
             out.append(f"{name}: records no code digest (made before results carried their code)")
             continue

@@ -32,7 +32,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-RESULTS_DIR = "results"
+from regrasp_bringup.results_code import RESULTS_DIR, code_record
+
 # Files whose tables are generated (relative to the repository root).
 DOC_FILES = ("README.md", "docs/evaluation.md", "docs/bags.md", "docs/real_time.md")
 MARK_BEGIN = "<!-- results:{name} -->"
@@ -150,8 +151,6 @@ def repo_root() -> Path:
 
 def run_producer(p: Producer, root: Path, log=sys.stderr) -> dict:
     """Run a producer's commands into a scratch directory; write results/<name>.json (+ plots)."""
-    from regrasp_bringup.results_code import code_record
-
     code = code_record(p, root)  # the sources as they run (results_code)
     scratch = Path(tempfile.mkdtemp(prefix=f"regrasp-results-{p.name}-"))
     t0 = time.monotonic()

@@ -213,6 +213,15 @@ SECTIONS: dict[str, type] = {
     "realism": Realism,
     "recovery": Recovery,
 }
+# One camera, one set of keys: these earlier keys said the camera's rate and latency again (for
+# the controller's nominal model and for the 1-D plant), and disagreed inside shipped files. A
+# file or an override that sets one is refused, naming the key that holds the fact.
+ONE_CAMERA_FACT = {
+    "loop.object_state_rate": "camera.rate",
+    "loop.object_state_latency": "camera.latency",
+    "plant.camera_rate": "camera.rate",
+    "plant.camera_latency": "camera.latency",
+}
 # What the control core and the 1-D plant need (`regrasp model`, the sweep on the model).
 MODEL_SECTIONS = (
     "bar",
@@ -227,6 +236,7 @@ MODEL_SECTIONS = (
     "plant",
     "controller",
     "fast",
+    "camera",
     "realism",
     "recovery",
 )
@@ -304,6 +314,7 @@ def config_from_mapping(
         raise ConfigError(
             f"unknown section {show(unknown[0])}{hint}; known sections: {', '.join(SECTIONS)}"
         )
+    _refuse_repeated_facts(data)
     wanted = set(sections) | {"bar", "friction", "task"}
     built = {}
     for name, cls in SECTIONS.items():
@@ -314,6 +325,27 @@ def config_from_mapping(
         elif name in wanted:
             raise ConfigError(f"missing section '{name}'" + (f" in {source}" if source else ""))
     return RegraspConfig(source=source, **built).validate()
+
+
+def _refuse_repeated_facts(data: Mapping[str, Any]) -> None:
+    """A key of ONE_CAMERA_FACT is refused, naming the key that holds its fact (and that key's
+    value where the file sets both)."""
+    for old, new in ONE_CAMERA_FACT.items():
+        section, _, key = old.partition(".")
+        given = data.get(section)
+        if not isinstance(given, Mapping) or key not in given:
+            continue
+        new_section, _, new_key = new.partition(".")
+        also = data.get(new_section)
+        both = (
+            f" and {new} = {show(also[new_key])}"
+            if isinstance(also, Mapping) and new_key in also
+            else ""
+        )
+        raise ConfigError(
+            f"{old} = {show(given[key])}{both}: the camera's {new_key} is one fact, read by the "
+            f"simulator, the 1-D plant and the controller alike; set {new} only"
+        )
 
 
 def load_config(path: str | Path, sections=MODEL_SECTIONS) -> RegraspConfig:

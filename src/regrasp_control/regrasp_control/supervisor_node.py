@@ -73,6 +73,7 @@ CONFIG_SECTIONS = (
     "supervision",
     "controller",
     "fast",
+    "camera",
 )
 WORLD_FRAME = "world"
 # The Regrasp action's feedback goes out at most this often (wall time); a new phase at once.
@@ -208,7 +209,7 @@ class SupervisorNode(Node):
         )
         self.control_period = self.controller.p.control_period
         # An object state older than this at a control step came late or a frame was lost.
-        self.stale_age = expected_object_age(self.cfg.loop) + STALE_SLACK_S
+        self.stale_age = expected_object_age(self.cfg.loop, self.cfg.camera) + STALE_SLACK_S
         # In simulation's lockstep the watchdog's force commands keep the simulator's clock going
         # when the arm controller is dead, so it ticks every period; on the wall clock nothing waits
         # for it and it ticks only as often as it can act (a gripper state is late after

@@ -70,14 +70,14 @@ def add_arguments(parser) -> None:
         type=float,
         default=None,
         metavar="HZ",
-        help="camera rate (default: loop.object_state_rate)",
+        help="camera rate, the plant's and the controller's (default: camera.rate)",
     )
     parser.add_argument(
         "--latency",
         type=float,
         default=None,
         metavar="S",
-        help="camera latency, s (default plant.camera_latency)",
+        help="camera latency, s, the plant's and the controller's (default: camera.latency)",
     )
     parser.add_argument(
         "--velocity-window",
@@ -224,15 +224,12 @@ def run(args) -> int:
 
     cfg = load_config(args.config)  # ConfigError on a bad file: exit 2 before anything runs
     overrides = dict(parse_override(o) for o in args.overrides)
-    raw_camera = (read_yaml(args.config).get("camera") or {}) if args.plant == "sim" else {}
-    if args.camera_rate is not None:
-        rate = args.camera_rate
-    elif args.plant == "sim" and "rate" in raw_camera:
-        rate = float(raw_camera["rate"])  # the simulator's camera, as the file has it
-    else:
-        rate = cfg.loop.object_state_rate
-    # The controller knows its camera's rate (the discrete-time cLQR is designed for it).
-    overrides["loop.object_state_rate"] = rate
+    cfg = with_overrides(cfg, overrides)
+    # One camera for the plant and the controller (camera.rate, camera.latency): --camera-rate
+    # and --latency change the fact for both, as a --set of those keys would.
+    rate = args.camera_rate if args.camera_rate is not None else cfg.camera.rate
+    latency = args.latency if args.latency is not None else cfg.camera.latency
+    overrides.update({"camera.rate": rate, "camera.latency": latency})
     cfg = with_overrides(cfg, overrides)
     # Each value as the config took it (250 for a float key is 250.0): the nodes' parameters are
     # typed, and an INTEGER for a DOUBLE parameter is refused by rclpy.
@@ -241,15 +238,6 @@ def run(args) -> int:
         args.noise_y
         if args.noise_y is not None
         else (cfg.plant.camera_noise if args.plant == "model" else 0.0)
-    )
-    latency = (
-        args.latency
-        if args.latency is not None
-        else (
-            cfg.plant.camera_latency
-            if args.plant == "model"
-            else float(raw_camera.get("latency", 0.0))
-        )
     )
     if args.plant == "model" and args.velocity_window is None and cfg.plant.velocity_window < 1:
         raise ConfigError("plant.velocity_window must be >= 1")

@@ -244,21 +244,6 @@ class Loop:
     control_rate: float = spec(
         "Rate of the supervisor's control loop", unit="Hz", lo=1.0, hi=10000.0
     )
-    object_state_rate: float = spec(
-        "Rate of the object state (camera); the discrete-time LQR is designed for it",
-        unit="Hz",
-        lo=1.0,
-        hi=10000.0,
-        default=200.0,
-    )
-    object_state_latency: float = spec(
-        "Nominal delay of the object state: camera exposure to delivery to the tracker "
-        "(what the controller is told; the staleness limit allows for it)",
-        unit="s",
-        lo=0.0,
-        hi=1.0,
-        default=0.0,
-    )
     object_state_noise: float = spec(
         "regrasp variant: standard deviation of the camera's y "
         "the controller's state filter assumes",
@@ -292,8 +277,7 @@ class Loop:
 class Supervision:
     tracking_timeout: float = spec(
         "Longest time without a valid object state before a safe hold; 0: derived from the "
-        "camera (loop.object_state_latency + (1 + missed_frames) / loop.object_state_rate + "
-        "one control period)",
+        "camera (camera.latency + (1 + missed_frames) / camera.rate + one control period)",
         unit="s",
         lo=0.0,
         hi=10.0,
@@ -365,37 +349,43 @@ class Supervision:
 
     def check(self, cfg) -> None:
         if getattr(cfg, "loop", None) is not None:
-            check_tracking_limit(cfg.loop, self)
+            check_tracking_limit(cfg.loop, _camera_of(cfg), self)
 
 
-def expected_object_age(loop: Loop) -> float:
+def _camera_of(cfg):
+    """The config's camera section (its defaults where the file has none)."""
+    camera = getattr(cfg, "camera", None)
+    if camera is None:
+        from regrasp_common.sections.sim import Camera
+
+        camera = Camera()
+    return camera
+
+
+def expected_object_age(loop: Loop, camera) -> float:
     """Oldest the newest object state is at a control step when no frame is late or lost: the
-    latency, one camera period and one control period (s)."""
-    return loop.object_state_latency + 1.0 / loop.object_state_rate + 1.0 / loop.control_rate
+    camera's latency, one camera period and one control period (s)."""
+    return camera.latency + 1.0 / camera.rate + 1.0 / loop.control_rate
 
 
-def tracking_limit(loop: Loop, supervision: Supervision) -> float:
+def tracking_limit(loop: Loop, camera, supervision: Supervision) -> float:
     """The staleness limit of the object state (s): supervision.tracking_timeout, or when it is 0
     the camera's latency plus (1 + missed_frames) periods plus one control period."""
     if supervision.tracking_timeout > 0.0:
         return supervision.tracking_timeout
-    return (
-        loop.object_state_latency
-        + (1 + supervision.missed_frames) / loop.object_state_rate
-        + 1.0 / loop.control_rate
-    )
+    return camera.latency + (1 + supervision.missed_frames) / camera.rate + 1.0 / loop.control_rate
 
 
-def check_tracking_limit(loop: Loop, supervision: Supervision) -> None:
+def check_tracking_limit(loop: Loop, camera, supervision: Supervision) -> None:
     """Refuse a staleness limit that the camera's schedule cannot meet, naming the values."""
-    need = expected_object_age(loop)
-    limit = tracking_limit(loop, supervision)
+    need = expected_object_age(loop, camera)
+    limit = tracking_limit(loop, camera, supervision)
     if limit < need:
         raise ConfigError(
             f"supervision.tracking_timeout = {supervision.tracking_timeout} s cannot be met: the "
             f"newest object state is up to {need:.4f} s old even with no frame lost "
-            f"(loop.object_state_latency = {loop.object_state_latency} s + "
-            f"1/loop.object_state_rate = {1.0 / loop.object_state_rate:.4f} s + "
+            f"(camera.latency = {camera.latency} s + "
+            f"1/camera.rate = {1.0 / camera.rate:.4f} s + "
             f"1/loop.control_rate = {1.0 / loop.control_rate:.4f} s)"
         )
 
@@ -405,16 +395,6 @@ class Plant:
     dt: float = spec("Integration step of the 1-D hybrid plant", unit="s", lo=1e-6, hi=0.01)
     duration: float = spec(
         "Longest simulated time of a run", unit="s", lo=0.0, lo_open=True, hi=120.0
-    )
-    camera_rate: float = spec(
-        "Rate of the 1-D model's camera sampling y", unit="Hz", lo=1.0, hi=10000.0, default=1000.0
-    )
-    camera_latency: float = spec(
-        "Delay from a camera sample to its delivery to the controller",
-        unit="s",
-        lo=0.0,
-        hi=0.5,
-        default=0.0,
     )
     camera_noise: float = spec(
         "Standard deviation of the Gaussian noise on the sampled y",

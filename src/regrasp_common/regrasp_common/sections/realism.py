@@ -46,7 +46,7 @@ def _switch(what: str):
 class Realism:
     arm: bool = _switch("the arm follows arm_profile (limits, lag, delay, gain error)")
     camera_latency: bool = spec(
-        "Imperfection switch: camera latency (plant.camera_latency / camera.latency); on by "
+        "Imperfection switch: camera latency (camera.latency) on the plant's camera; on by "
         "default, so a file's latency acts as it says",
         default=True,
     )

@@ -173,7 +173,16 @@ class Sim:
 
 @dataclass(frozen=True)
 class Camera:
-    rate: float = spec("Camera frame rate in sim time", unit="Hz", lo=1.0, hi=2000.0, default=200.0)
+    # The camera's rate and latency are one fact for everyone (config.ONE_CAMERA_FACT): the
+    # simulator's and the 1-D plant's camera have them, and the controller is told them.
+    rate: float = spec(
+        "Camera frame rate: the simulator's and the 1-D plant's camera, and the rate the "
+        "controller is told (its discrete-time LQR and staleness limits follow it)",
+        unit="Hz",
+        lo=1.0,
+        hi=2000.0,
+        default=200.0,
+    )
     width: int = spec("Image width", unit="px", lo=16, hi=4096, default=320)
     height: int = spec("Image height", unit="px", lo=16, hi=4096, default=240)
     fov: float = spec("Vertical field of view", unit="deg", lo=5.0, hi=120.0, default=50.0)
@@ -185,8 +194,8 @@ class Camera:
         default=0.1,
     )
     latency: float = spec(
-        "Delay from exposure to delivery, sim time (the stamp stays the exposure time): a "
-        "sensor-side imperfection, the controller is told loop.object_state_latency",
+        "Delay from exposure to delivery (the stamp stays the exposure time): the plant's "
+        "camera has it where realism.camera_latency is on; the controller is told it always",
         unit="s",
         lo=0.0,
         hi=1.0,

@@ -73,7 +73,7 @@ class ControllerParams:
 
     @classmethod
     def from_config(cls, cfg) -> "ControllerParams":
-        for name in ("energy", "catch", "clqr", "gripper", "loop", "supervision"):
+        for name in ("energy", "catch", "clqr", "gripper", "loop", "supervision", "camera"):
             if getattr(cfg, name) is None:
                 raise ValueError(f"the controller needs the config section '{name}'")
         e, c, q, g, lp, s = cfg.energy, cfg.catch, cfg.clqr, cfg.gripper, cfg.loop, cfg.supervision
@@ -106,8 +106,8 @@ class ControllerParams:
             jaw_delay=g.jaw_delay,
             arm_delay=g.arm_delay,
             control_period=1.0 / lp.control_rate,
-            object_period=1.0 / lp.object_state_rate,
-            tracking_timeout=tracking_limit(lp, s),
+            object_period=1.0 / cfg.camera.rate,
+            tracking_timeout=tracking_limit(lp, cfg.camera, s),
             goal_tolerance=s.goal_tolerance,
             hold_tolerance=s.hold_tolerance,
             rest_speed=s.rest_speed,

@@ -89,13 +89,13 @@ class SensorModel:
         noise: float | None = None,
         window: int | None = None,
     ) -> "SensorModel":
-        """The plant section's camera (or the given rate, latency, noise) under realism's
-        switches."""
-        p = cfg.plant
+        """The config's camera (camera.rate and camera.latency, the plant's noise on y; or the
+        given rate, latency, noise) under realism's switches."""
+        p, cam = cfg.plant, cfg.camera
         spec = camera_spec(
             getattr(cfg, "realism", None),
-            p.camera_rate if rate is None else rate,
-            p.camera_latency if latency is None else latency,
+            cam.rate if rate is None else rate,
+            cam.latency if latency is None else latency,
             p.camera_noise if noise is None else noise,
         )
         return cls(
