@@ -109,3 +109,35 @@ def test_normal_force_bounds():
 def test_non_positive_gain_refused():
     with pytest.raises(ValueError, match="gains"):
         make(k1=0.0)
+
+
+def test_paper_fixed_dlqr_is_paper_fixed_with_the_sampled_gains():
+    """paper_fixed_dlqr differs from paper_fixed in the cLQR's gains alone: the discrete-time LQR
+    for the camera's period (60 Hz in the real file), which keeps the sampled slide stable where
+    the continuous gains do not (spectral radius of the sampled loop below and above 1)."""
+    import dataclasses
+    import os
+
+    from regrasp_common.config import load_config
+    from regrasp_common.variants import PRESETS
+    from regrasp_control.core.controller_params import ControllerParams
+    from regrasp_control.core.state_machine import RegraspController
+
+    fixed, dlqr = PRESETS["paper_fixed"], PRESETS["paper_fixed_dlqr"]
+    assert dataclasses.replace(dlqr, name="paper_fixed", discrete_lqr=False) == fixed
+    cfg = load_config(
+        os.path.join(os.path.dirname(__file__), "..", "..", "config", "manipulator_h_real.yaml")
+    )
+    p = ControllerParams.from_config(cfg)
+    assert p.object_period == pytest.approx(1.0 / 60.0)
+    k_c = RegraspController(p, fixed).gains
+    k_d = RegraspController(p, dlqr).gains
+    assert k_d == pytest.approx(tuple(discrete_lqr_gains(p.mass, p.q, p.r, p.object_period)))
+    assert k_c == pytest.approx(tuple(lqr_gains(p.mass, p.q, p.r)))
+
+    def radius(k):  # the sampled double integrator y'' = -k.(y, y_dot)/m under zero-order hold
+        T, m = p.object_period, p.mass
+        a = np.array([[1.0, T], [0.0, 1.0]]) - np.outer([T * T / 2.0, T], k) / m
+        return max(abs(np.linalg.eigvals(a)))
+
+    assert radius(k_d) < 1.0 < radius(k_c)

@@ -14,6 +14,7 @@ from regrasp_bringup.sweep.draws import Mismatch, draw_runs, parse_mismatch
 from regrasp_bringup.sweep.results import percentiles, summarize
 from regrasp_bringup.sweep.workers import Job, run_draws
 from regrasp_common.config import ConfigError, load_config
+from regrasp_common.variants import VARIANTS
 
 CONFIG_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config")
 
@@ -100,10 +101,11 @@ def test_sweep_writes_rows_summary_and_plots(tmp_path):
     out = tmp_path / "out"
     with open(out / "results.csv", newline="") as f:
         rows = list(csv.DictReader(f))
-    assert len(rows) == 6 * 4
+    assert len(rows) == 6 * len(VARIANTS)  # every variant by default
     assert {(int(r["index"]), r["controller"]) for r in rows} == {
-        (i, c) for i in range(6) for c in ("regrasp", "paper", "paper_fixed", "open_loop")
+        (i, c) for i in range(6) for c in VARIANTS
     }
+    assert {"regrasp", "paper", "paper_fixed", "paper_fixed_dlqr", "open_loop"} == set(VARIANTS)
     for i in range(6):  # every controller ran on the same draw
         same = [r for r in rows if int(r["index"]) == i]
         assert (
@@ -111,7 +113,7 @@ def test_sweep_writes_rows_summary_and_plots(tmp_path):
         )
     s = json.loads((out / "summary.json").read_text())
     assert s["tolerance_m"] == 0.002
-    assert set(s["controllers"]) == {"regrasp", "paper", "paper_fixed", "open_loop"}
+    assert set(s["controllers"]) == set(VARIANTS)
     for name, c in s["controllers"].items():
         assert c["n"] == 6
         assert 0.0 <= c["success_rate"] <= 1.0

@@ -37,7 +37,8 @@ register(
     Producer(
         name="model_real",
         description="1-D plant, config/manipulator_h_real.yaml with every imperfection on, "
-        f"+-30 % mass, +-20 % mu and nu, {MODEL_N} draws, the four controllers on the same draws",
+        f"+-30 % mass, +-20 % mu and nu, {MODEL_N} draws, every controller variant on the same "
+        "draws",
         commands=(
             (
                 "sweep",

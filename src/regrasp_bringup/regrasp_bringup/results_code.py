@@ -6,8 +6,8 @@ commands run and of the module that defines its `collect`, over the project's pa
 src/. A command that starts nodes (its closure holds the launcher or the graph) also depends on
 every node executable (`regrasp_bringup.executables`), whose modules are started by name. Beside
 the Python: the data files of every package the closure touches (URDFs, meshes, DDS profiles)
-and the shipped configurations under config/ (a producer names them on its command lines, and
-they include each other).
+and every shipped configuration under config/ (a producer names some on its command lines; all
+of them is the simpler superset).
 
 `regrasp results` writes `code: {digest, files}` into each results/<name>.json (the files'
 SHA-256 at the start of the run); `regrasp results --check` names each result whose sources

@@ -121,18 +121,26 @@ _PAPER = ControllerOptions(
     learn_toss_loss=False,
 )
 
+# The strongest honest reading of the paper: eq. (9) with its sign fixed (and the files' safety
+# factor, as "f_N >=" allows), and a catch that works at camera rates (the first sample with
+# y_dot <= epsilon after the apex, instead of |y_dot| <= epsilon, which a 60-200 Hz camera steps
+# over). Everything else as printed: continuous gains, cLQR forever, no filter.
+_PAPER_FIXED = dataclasses.replace(
+    _PAPER,
+    name="paper_fixed",
+    hold_force_as_printed=False,
+    hold_safety_factor=None,
+    one_sided_catch=True,
+)
+
 PRESETS: dict[str, ControllerOptions] = {
     "paper": _PAPER,
-    # The strongest honest reading of the paper: eq. (9) with its sign fixed (and the files'
-    # safety factor, as "f_N >=" allows), and a catch that works at camera rates (the first sample
-    # with y_dot <= epsilon after the apex, instead of |y_dot| <= epsilon, which a 60-200 Hz camera
-    # steps over). Everything else as printed: continuous gains, cLQR forever, no filter.
-    "paper_fixed": dataclasses.replace(
-        _PAPER,
-        name="paper_fixed",
-        hold_force_as_printed=False,
-        hold_safety_factor=None,
-        one_sided_catch=True,
+    "paper_fixed": _PAPER_FIXED,
+    # paper_fixed with the cLQR's gains designed for the camera's period (the discrete-time LQR):
+    # the paper's toss and catch with a slide that is stable when sampled, so a table tells the
+    # toss's failures from those of the continuous gains at 60-200 Hz.
+    "paper_fixed_dlqr": dataclasses.replace(
+        _PAPER_FIXED, name="paper_fixed_dlqr", discrete_lqr=True
     ),
     "regrasp": ControllerOptions(name="regrasp"),
     "open_loop": ControllerOptions(name="open_loop", open_loop_toss=True),

@@ -423,8 +423,8 @@ class Plant:
 class Controller:
     variant: str = spec(
         "Controller variant: regrasp (the project's, with compensations), paper (as printed), "
-        "paper_fixed (eq. (9) fixed, a catch for camera rates), open_loop (fixed release velocity, "
-        "no energy feedback)",
+        "paper_fixed (eq. (9) fixed, a catch for camera rates), paper_fixed_dlqr (paper_fixed with "
+        "the discrete-time LQR), open_loop (fixed release velocity, no energy feedback)",
         default="regrasp",
         choices=VARIANTS,
     )
