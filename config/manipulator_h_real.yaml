@@ -94,6 +94,12 @@
       bar_friction_wavelength: 0.08
       bar_tilt: true
       bar_tilt_max: 3.0
+      tolerances: true               # the parts' figures drawn around what the controller is told
+      arm_delay_tolerance: 0.3       # the drive's delay varies with its bus cycle and load
+      arm_lag_tolerance: 0.3
+      arm_accel_tolerance: 0.1
+      jaw_delay_tolerance: 0.3       # USB latency timer, return delay
+      jaw_torque_tolerance: 0.1      # torque per current: the calibration's spread
     sim:
       arm: planar3                    # planar3 (Section 5) or iiwa (Section 6.1)
       physics_dt: 0.001

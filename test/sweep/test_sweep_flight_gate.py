@@ -1,7 +1,8 @@
 """A known failure (strict xfail): the state filter's validation gate can lose a bar in flight.
 
 Found by the rate_accuracy campaign (issue #26): draw 240 of config/manipulator_h_real.yaml's
-campaign (seed 12), at the real-time rate of 200 Hz, on the 1-D plant. The rise stalls at the
+campaign (seed 12, before the parts' tolerances: realism.tolerances off here), at the real-time
+rate of 200 Hz, on the 1-D plant. The rise stalls at the
 arm's speed limit and the bar is released; in flight the filter predicts it on rising (about
 +0.7 m/s) while the camera sees it fall, refuses two samples in a row at the gate, and then takes
 the third with only its position's variance inflated: the velocity stays wrong, the apex is
@@ -42,8 +43,15 @@ def _draw_240(cfg):
 
 
 def _cfg(rate_hz: float):
+    # the plant as the campaign found it, before the parts' tolerances (realism.tolerances): with
+    # them this draw's arm answers otherwise and the flight does not reach the gate's case
     return with_overrides(
-        load_config(CONFIG), {"loop.control_rate": rate_hz, "sim.control_period": 1.0 / rate_hz}
+        load_config(CONFIG),
+        {
+            "loop.control_rate": rate_hz,
+            "sim.control_period": 1.0 / rate_hz,
+            "realism.tolerances": False,
+        },
     )
 
 

@@ -60,7 +60,11 @@ def test_a_simulated_rows_world_is_the_scenes_draw_of_its_seed():
 
     cfg = load_config(os.path.join(CONFIG_DIR, "manipulator_h_real.yaml"))
     row = sim_world_columns(cfg, 7)
-    assert set(row) == {"arm_gain", "tilt_deg", "friction_phase", "tilt_signed_deg"}
+    from regrasp_common.imperfections import TOLERANCE_FIELDS
+
+    assert set(row) == {"arm_gain", "tilt_deg", "friction_phase", "tilt_signed_deg"} | set(
+        TOLERANCE_FIELDS
+    )
     scene = Scene(
         cfg.bar,
         Friction(mu=0.4, nu=0.39, epsilon=0.005),
@@ -74,5 +78,8 @@ def test_a_simulated_rows_world_is_the_scenes_draw_of_its_seed():
         assert row["tilt_deg"] == scene.world.tilt_deg > 2.9
         assert row["tilt_signed_deg"] == math.degrees(scene.tilt)
         assert abs(row["tilt_signed_deg"]) == row["tilt_deg"]
+        for f in TOLERANCE_FIELDS:  # the same tolerances as the 1-D plant's draw of the seed
+            assert row[f] == getattr(scene.world, f)
+        assert row["arm_delay"] != 1.0
     finally:
         scene.close()

@@ -11,6 +11,10 @@ import json
 from pathlib import Path
 
 from regrasp_bringup.results_registry import (
+    MISMATCH,
+    REAL,
+    REAL_MISMATCH,
+    SEED,
     Producer,
     compact_sweep,
     failures_text,
@@ -20,9 +24,8 @@ from regrasp_bringup.results_registry import (
 )
 from regrasp_common.sections.realism import SWITCHES
 
-REAL = "config/manipulator_h_real.yaml"
-MISMATCH = "mass=0.3,mu=0.2,nu=0.2"
-SEED = "12"
+# What the real file's campaigns draw beyond the bar (REAL_MISMATCH, realism.tolerances).
+TOLD = "+-33 % camera latency, +-2 % camera rate, the arm's and the jaws' tolerances"
 PLOTS = ("plots/error_distribution.png", "plots/error_vs_start_goal.png")
 
 
@@ -37,8 +40,8 @@ register(
     Producer(
         name="model_real",
         description="1-D plant, config/manipulator_h_real.yaml with every imperfection on, "
-        f"+-30 % mass, +-20 % mu and nu, {MODEL_N} draws, every controller variant on the same "
-        "draws",
+        f"+-30 % mass, +-20 % mu and nu, {TOLD}, {MODEL_N} draws, every controller variant on the "
+        "same draws",
         commands=(
             (
                 "sweep",
@@ -49,7 +52,7 @@ register(
                 "--seed",
                 SEED,
                 "--mismatch",
-                MISMATCH,
+                REAL_MISMATCH,
                 "--workers",
                 "2",
                 "--quiet",
@@ -69,9 +72,9 @@ ONE_AT_A_TIME_N = "100"  # per row: 6 rows, about 10 min on two free cores
 # these groups, at 16 sweeps instead of 6.
 GROUPS: dict[str, tuple[str, ...]] = {
     "none": (),
-    "arm": ("arm",),
+    "arm": ("arm", "tolerances"),
     "camera": tuple(s for s in SWITCHES if s.startswith("camera_")) + ("tracker_time",),
-    "jaws": tuple(s for s in SWITCHES if s.startswith("jaw_")),
+    "jaws": tuple(s for s in SWITCHES if s.startswith("jaw_")) + ("tolerances",),
     "bar": tuple(s for s in SWITCHES if s.startswith("bar_")),
     "all": SWITCHES,
 }
@@ -125,6 +128,7 @@ register(
     Producer(
         name="model_one_at_a_time",
         description="1-D plant, config/manipulator_h_real.yaml, +-30 % mass, +-20 % mu and nu, "
+        f"{TOLD}, "
         f"{ONE_AT_A_TIME_N} draws per row: no imperfection, each part's alone, all",
         commands=tuple(
             (
@@ -136,7 +140,7 @@ register(
                 "--seed",
                 SEED,
                 "--mismatch",
-                MISMATCH,
+                REAL_MISMATCH,
                 "--workers",
                 "2",
                 "--quiet",
@@ -160,7 +164,8 @@ register(
     Producer(
         name="sim_real",
         description="simulator with all nodes and the tracker in the loop, "
-        f"config/manipulator_h_real.yaml, +-30 % mass, +-20 % mu and nu, {SIM_N} draws, regrasp",
+        f"config/manipulator_h_real.yaml, +-30 % mass, +-20 % mu and nu, {TOLD}, {SIM_N} draws, "
+        "regrasp",
         commands=(
             (
                 "sweep",
@@ -173,7 +178,7 @@ register(
                 "--seed",
                 SEED,
                 "--mismatch",
-                MISMATCH,
+                REAL_MISMATCH,
                 "--workers",
                 "2",
                 "--quiet",

@@ -15,7 +15,16 @@ from pathlib import Path
 
 from regrasp_bringup.launcher import DEFAULT_REAL_TIME_LAYOUT, LAYOUTS
 from regrasp_bringup.rates import REAL_TIME_CONTROL_RATE_HZ
-from regrasp_bringup.results_registry import Producer, compact_sweep, mm, pct, register
+from regrasp_bringup.results_registry import (
+    REAL,
+    REAL_MISMATCH,
+    SEED,
+    Producer,
+    compact_sweep,
+    mm,
+    pct,
+    register,
+)
 
 # ---- real time on this host ----------------------------------------------------------------------
 PAPER = ("--config", "config/sim_paper.yaml")
@@ -173,10 +182,9 @@ register(
 
 
 # ---- what the rate costs in accuracy, in lockstep ------------------------------------------------
-REAL = "config/manipulator_h_real.yaml"
 RATES = (1000.0, REAL_TIME_CONTROL_RATE_HZ)
 MODEL_N, SIM_N = "1000", "50"
-SWEEP = ("--seed", "12", "--mismatch", "mass=0.3,mu=0.2,nu=0.2", "--controllers", "regrasp")
+SWEEP = ("--seed", SEED, "--mismatch", REAL_MISMATCH, "--controllers", "regrasp")
 
 
 def _rate_sets(rate: float) -> tuple[str, ...]:

@@ -37,6 +37,15 @@ from regrasp_bringup.results_code import RESULTS_DIR, code_record
 # Files whose tables are generated (relative to the repository root).
 DOC_FILES = ("README.md", "docs/evaluation.md", "docs/bags.md", "docs/real_time.md")
 MARK_BEGIN = "<!-- results:{name} -->"
+
+# What the campaigns share (result_producers*.py): the hardware experiment's file, its seed, the
+# bar's mismatch, and for the real file the camera's latency and rate around what the controller
+# is told (docs/hardware_models.md, "What the controller is told"); the arm's and the jaws'
+# tolerances are the file's own (realism.tolerances).
+REAL = "config/manipulator_h_real.yaml"
+SEED = "12"
+MISMATCH = "mass=0.3,mu=0.2,nu=0.2"
+REAL_MISMATCH = MISMATCH + ",latency=0.33,camera_rate=0.02"
 MARK_END = "<!-- /results:{name} -->"
 
 

@@ -9,16 +9,18 @@ docs/hardware_models.md gives their sources.
 - `JawResponse`: the commanded normal force through the servo bus (rate, latency), the current
   resolution (force steps), gearbox friction (deadband, hysteresis) and the current loop's lag.
 - `BarSurface`: mu and nu varying along the bar, and the axis tilt.
-- `draw_world(realism, rng)`: what one run draws (arm gain, tilt, friction phase).
+- `draw_world(realism, rng)`: what one run draws (arm gain, tilt, friction phase, and how far the
+  arm's and the jaws' figures are from the nominal ones the controller is told: `tolerances`).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import deque
 from dataclasses import dataclass
 
-from regrasp_common.arm_profiles import ArmResponse, profile
+from regrasp_common.arm_profiles import ArmProfile, ArmResponse, profile
 
 
 # ---- the camera ----------------------------------------------------------------------------------
@@ -130,11 +132,14 @@ class JawSpec:
     lag: float = 0.0  # s, first-order
     bus_rate: float = math.inf  # Hz, goal-current writes (held in between)
     bus_latency: float = 0.0  # s
+    # realised force per commanded force: the servos' torque constant against the nominal one
+    force_gain: float = 1.0
 
     @property
     def ideal(self) -> bool:
         return (
-            self.force_step == 0.0
+            self.force_gain == 1.0
+            and self.force_step == 0.0
             and self.deadband == 0.0
             and self.hysteresis == 0.0
             and self.lag == 0.0
@@ -168,7 +173,7 @@ class JawResponse:
         u = self._cmd
         h = s.hysteresis
         self._play = min(u + h, max(u - h, self._play))
-        target = 0.0 if u < s.deadband else max(self._play, 0.0)
+        target = 0.0 if u < s.deadband else s.force_gain * max(self._play, 0.0)
         jaw = self.force / 2.0
         if s.lag > 0.0:
             jaw += (target - jaw) * (1.0 - math.exp(-dt / s.lag))
@@ -209,26 +214,48 @@ class World:
     arm_gain: float = 1.0
     tilt_deg: float = 0.0
     friction_phase: float = 0.0
+    # The parts' figures against the nominal ones the controller is told (realism.tolerances):
+    # factors on the arm's delay, lag and acceleration limit, the jaws' delay and torque constant.
+    arm_delay: float = 1.0
+    arm_lag: float = 1.0
+    arm_accel: float = 1.0
+    jaw_delay: float = 1.0
+    jaw_torque: float = 1.0
 
     def as_row(self) -> dict:
-        return {
-            "arm_gain": self.arm_gain,
-            "tilt_deg": self.tilt_deg,
-            "friction_phase": self.friction_phase,
-        }
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+
+TOLERANCE_FIELDS = ("arm_delay", "arm_lag", "arm_accel", "jaw_delay", "jaw_torque")
 
 
 def draw_world(realism, rng) -> World:
-    """One run's draws under the `realism` section. Always three numbers from rng, whatever the
-    switches, so turning one imperfection on does not change the draws of the others."""
+    """One run's draws under the `realism` section. Always the same eight numbers from rng,
+    whatever the switches (the first three as before the tolerances existed), so turning one
+    imperfection on does not change the draws of the others."""
     u_gain, u_tilt, phase = rng.uniform(-1.0, 1.0), rng.random(), rng.uniform(0.0, 2.0 * math.pi)
+    u_parts = [rng.uniform(-1.0, 1.0) for _ in TOLERANCE_FIELDS]
     if realism is None:
         return World()
     p = profile(realism.arm_profile)
+    # a part's tolerances act where the part is a real one (its switches on), not on an ideal part
+    real = {
+        "arm": realism.arm,
+        "jaw": any(
+            (realism.jaw_quantization, realism.jaw_friction, realism.jaw_lag, realism.jaw_bus)
+        ),
+    }
+    parts = {
+        name: 1.0 + getattr(realism, f"{name}_tolerance") * u
+        if realism.tolerances and real[name.partition("_")[0]]
+        else 1.0
+        for name, u in zip(TOLERANCE_FIELDS, u_parts, strict=True)
+    }
     return World(
         arm_gain=1.0 + p.gain_error * u_gain if realism.arm else 1.0,
         tilt_deg=realism.bar_tilt_max * u_tilt if realism.bar_tilt else 0.0,
         friction_phase=phase if realism.bar_friction_profile else 0.0,
+        **parts,
     )
 
 
@@ -250,17 +277,20 @@ def camera_spec(realism, rate: float, latency: float, noise: float) -> CameraSpe
     )
 
 
-def jaw_spec(realism) -> JawSpec:
-    r = realism
+def jaw_spec(realism, world: World | None = None) -> JawSpec:
+    """The jaws under the switches, with the run's tolerances (`world`) on their delay (the
+    current loop's lag and the bus's latency) and torque constant."""
+    r, w = realism, world or World()
     if r is None:
         return JawSpec()
     return JawSpec(
         force_step=r.jaw_force_step if r.jaw_quantization else 0.0,
         deadband=r.jaw_deadband if r.jaw_friction else 0.0,
         hysteresis=r.jaw_hysteresis if r.jaw_friction else 0.0,
-        lag=r.jaw_lag_time if r.jaw_lag else 0.0,
+        lag=r.jaw_lag_time * w.jaw_delay if r.jaw_lag else 0.0,
         bus_rate=r.jaw_bus_rate if r.jaw_bus else math.inf,
-        bus_latency=r.jaw_bus_latency if r.jaw_bus else 0.0,
+        bus_latency=r.jaw_bus_latency * w.jaw_delay if r.jaw_bus else 0.0,
+        force_gain=w.jaw_torque,
     )
 
 
@@ -276,11 +306,28 @@ def bar_surface(realism, world: World) -> BarSurface:
     )
 
 
-def arm_response(realism, world: World, accel_limit: float) -> ArmResponse | None:
-    """The arm's response under the switch (None: ideal, the plant's own limit and gain apply)."""
+def arm_profile_of(realism, world: World) -> ArmProfile | None:
+    """The arm's profile under the switch, its delay, lag and acceleration limit times the run's
+    tolerances (None: the switch is off, an ideal arm)."""
     if realism is None or not realism.arm:
         return None
-    return ArmResponse(profile(realism.arm_profile), world.arm_gain, extra_accel_limit=accel_limit)
+    p = profile(realism.arm_profile)
+    return dataclasses.replace(
+        p,
+        delay=p.delay * world.arm_delay,
+        lag=p.lag * world.arm_lag,
+        max_accel=p.max_accel * world.arm_accel,
+    )
+
+
+def arm_response(realism, world: World, accel_limit: float) -> ArmResponse | None:
+    """The arm's response under the switch (None: ideal, the plant's own limit and gain apply).
+    `accel_limit` (the config's gripper.max_accel, what the controller is told) bounds it too,
+    times the run's acceleration tolerance."""
+    p = arm_profile_of(realism, world)
+    if p is None:
+        return None
+    return ArmResponse(p, world.arm_gain, extra_accel_limit=accel_limit * world.arm_accel)
 
 
 __all__ = [
@@ -295,5 +342,7 @@ __all__ = [
     "camera_spec",
     "jaw_spec",
     "bar_surface",
+    "arm_profile_of",
     "arm_response",
+    "TOLERANCE_FIELDS",
 ]

@@ -45,7 +45,7 @@ from pathlib import Path
 import numpy as np
 import pybullet as pb
 
-from regrasp_common.arm_profiles import INF, profile
+from regrasp_common.arm_profiles import INF
 from regrasp_common.config import (
     Bar,
     Camera,
@@ -56,6 +56,7 @@ from regrasp_common.config import (
 from regrasp_common.errors import ConfigError
 from regrasp_common.imperfections import (
     JawResponse,
+    arm_profile_of,
     bar_surface,
     camera_spec,
     draw_world,
@@ -361,8 +362,8 @@ class Scene:
         self.world = world_of(realism, sim.seed)
         self.surface = bar_surface(realism, self.world)
         self.tilt = bar_tilt(self.world, sim.seed)
-        self._jaw_spec = jaw_spec(realism)
-        self._arm_profile = profile(realism.arm_profile) if realism and realism.arm else None
+        self._jaw_spec = jaw_spec(realism, self.world)
+        self._arm_profile = arm_profile_of(realism, self.world)
         # Motion blur: a blurred marker's centroid is where the bar was at the exposure's middle
         # (for a steady motion), so the frame shows the state half an exposure after its stamp.
         exposure = camera_spec(realism, camera.rate, camera.latency, 0.0).exposure
@@ -670,7 +671,10 @@ class Scene:
         if self._arm_profile is None:
             return None
         return ArmDrive(
-            self._arm_profile, len(self.arm_joints), self.world.arm_gain, self._accel_limit
+            self._arm_profile,
+            len(self.arm_joints),
+            self.world.arm_gain,
+            self._accel_limit * self.world.arm_accel,
         )
 
     def _vertical_jacobian(self) -> list[float]:

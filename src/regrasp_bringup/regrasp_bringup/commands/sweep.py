@@ -3,7 +3,8 @@
 
 The evaluation campaign: N (start, goal) draws across the bar, each with a true bar that differs
 from the controller's model as asked (relative errors of mass, mu, nu) and a camera (rate, latency,
-noise on y), run for every controller on the same draws, on the 1-D plant or in the simulator with
+noise on y; relative errors of its latency and rate as asked: the controller is told the nominal
+ones), run for every controller on the same draws, on the 1-D plant or in the simulator with
 all nodes, over K worker processes. Writes DIR/results.csv, DIR/summary.json, DIR/plots/. Prints one
 line; exit 0 when the `regrasp` controller (or the only one run) met --min-success, 1 when not, 2 on
 bad input.
@@ -11,6 +12,7 @@ bad input.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import time
@@ -47,8 +49,9 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "--mismatch",
         default="",
-        metavar="mass=E,mu=E,nu=E",
-        help="largest relative error of the true bar against the model, e.g. mass=0.3,mu=0.2",
+        metavar="KEY=E,...",
+        help="largest relative error of the plant against what the controller is told: the bar's "
+        "mass, mu, nu and the camera's latency, camera_rate, e.g. mass=0.3,mu=0.2,latency=0.33",
     )
     parser.add_argument(
         "--toss-error",
@@ -279,7 +282,7 @@ def run(args) -> int:
         "plant": args.plant,
         "n": args.n,
         "seed": args.seed,
-        "mismatch": {"mass": mismatch.mass, "mu": mismatch.mu, "nu": mismatch.nu},
+        "mismatch": dataclasses.asdict(mismatch),
         "toss_error": args.toss_error,
         "noise_y_m": noise,
         "camera_rate_hz": rate,

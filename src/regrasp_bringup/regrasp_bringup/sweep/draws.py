@@ -10,7 +10,10 @@ from dataclasses import asdict, dataclass
 
 from regrasp_common.config import ConfigError
 
-MISMATCH_KEYS = ("mass", "mu", "nu")
+# The bar's (mass, friction) and the camera's (latency, rate): each true value is the nominal one
+# the controller is told times 1 + U(-e, e). The arm's and the jaws' figures are drawn by the
+# plants themselves (realism.tolerances), from the run's seed.
+MISMATCH_KEYS = ("mass", "mu", "nu", "latency", "camera_rate")
 # Starts and goals are drawn this far inside the bar's ends, beyond supervision.end_margin, so that
 # a draw is a task the controller accepts (m).
 DRAW_MARGIN = 0.02
@@ -24,6 +27,8 @@ class Mismatch:
     mass: float = 0.0
     mu: float = 0.0
     nu: float = 0.0
+    latency: float = 0.0  # the camera's latency
+    camera_rate: float = 0.0  # the camera's frame rate (its clock against the nominal rate)
 
 
 def parse_mismatch(text: str | None) -> Mismatch:
@@ -60,8 +65,8 @@ class Draw:
     mu: float  # true static friction coefficient
     nu: float  # true sliding coefficient (never above mu)
     noise_y: float  # camera noise on y, m
-    camera_rate: float  # Hz
-    latency: float  # s
+    camera_rate: float  # Hz, the plant's camera (the controller is told camera.rate)
+    latency: float  # s, the plant's camera (the controller is told camera.latency)
     seed: int  # seed of this run's camera noise
     # the released velocity's factor (a toss that falls short or goes long; the controller is not
     # told): 1 + U(-toss_error, toss_error), drawn from its own stream so the other draws stay
@@ -95,6 +100,7 @@ def draw_runs(
         raise ConfigError(f"--toss-error {toss_error!r}: a relative error must be in [0, 1)")
     rng = random.Random(seed)
     toss_rng = random.Random(f"toss-{seed}")
+    camera_rng = random.Random(f"camera-{seed}")  # its own stream: the bar's draws stay
     m0, mu0, nu0 = cfg.bar.mass, cfg.friction.mu, cfg.friction.nu
     out = []
     for i in range(n):
@@ -104,6 +110,7 @@ def draw_runs(
         nu = min(
             nu0 * (1.0 + rng.uniform(-mismatch.nu, mismatch.nu)), mu
         )  # sliding never beats sticking
+        u_latency, u_rate = camera_rng.uniform(-1.0, 1.0), camera_rng.uniform(-1.0, 1.0)
         out.append(
             Draw(
                 index=i,
@@ -113,8 +120,8 @@ def draw_runs(
                 mu=mu,
                 nu=nu,
                 noise_y=noise_y,
-                camera_rate=camera_rate,
-                latency=latency,
+                camera_rate=camera_rate * (1.0 + mismatch.camera_rate * u_rate),
+                latency=latency * (1.0 + mismatch.latency * u_latency),
                 seed=rng.randrange(2**31),
                 toss_scale=1.0 + toss_rng.uniform(-toss_error, toss_error) if toss_error else 1.0,
             )

@@ -5,8 +5,10 @@ figures live in the plant and camera sections: a file without this section is th
 before the section existed) and its figures beside it. They act on the plant and the sensors
 only (the 1-D plant's gripper, jaws, bar and camera; the simulator's arm command path, jaws and
 camera); the controller is told nothing of them beyond the nominal limits of its own sections.
-The camera's rate, latency and noise keep their keys (`plant.camera_*` for the 1-D plant,
-`camera.*` for the simulator); the switches here turn latency and noise off or on.
+The camera's rate and latency are `camera.rate` and `camera.latency` (one fact for the plants and
+the controller), its noise `plant.camera_noise` (1-D) and `camera.pixel_noise` (simulator); the
+switches here turn latency and noise off or on. `tolerances` draws, per run, the arm's and the
+jaws' figures around the nominal ones the controller is told (`regrasp_common.imperfections.World`).
 """
 
 from __future__ import annotations
@@ -35,11 +37,22 @@ SWITCHES = (
     "jaw_bus",
     "bar_friction_profile",
     "bar_tilt",
+    "tolerances",
 )
 
 
 def _switch(what: str):
     return spec(f"Imperfection switch: {what}", default=False)
+
+
+def _tolerance(what: str, default: float = 0.3):
+    return spec(
+        f"Largest relative difference of {what} from the nominal figure, drawn per run "
+        "(uniform) when tolerances is on",
+        lo=0.0,
+        hi=0.9,
+        default=default,
+    )
 
 
 @dataclass(frozen=True)
@@ -68,6 +81,11 @@ class Realism:
     jaw_bus: bool = _switch("the bus's rate and latency (jaw_bus_rate, jaw_bus_latency)")
     bar_friction_profile: bool = _switch("mu and nu vary along the bar")
     bar_tilt: bool = _switch("the bar's axis tilted from vertical (up to bar_tilt_max)")
+    tolerances: bool = _switch(
+        "the arm's delay, lag and acceleration limit and the jaws' delay and torque constant are "
+        "drawn per run within the *_tolerance fractions of the nominal figures (the controller "
+        "is told the nominal ones)"
+    )
 
     arm_profile: str = spec(
         "Arm profile (regrasp_common.arm_profiles.PROFILES): ideal, franka, manipulator_h",
@@ -159,6 +177,16 @@ class Realism:
         lo=0.0,
         hi=15.0,
         default=3.0,
+    )
+
+    arm_delay_tolerance: float = _tolerance("the arm's delay (its profile's)")
+    arm_lag_tolerance: float = _tolerance("the arm's lag time constant (its profile's)")
+    arm_accel_tolerance: float = _tolerance(
+        "the arm's acceleration limit (its profile's, and gripper.max_accel)", default=0.1
+    )
+    jaw_delay_tolerance: float = _tolerance("the jaws' delay (jaw_lag_time and jaw_bus_latency)")
+    jaw_torque_tolerance: float = _tolerance(
+        "the jaws' torque constant (force realised per force commanded)", default=0.1
     )
 
     def check(self, cfg) -> None:

@@ -247,7 +247,7 @@ def run_regrasp(
     if arm is not None:  # the arm model realises the acceleration; the plant takes it as it is
         pp = dataclasses.replace(pp, accel_gain=1.0, max_accel=1e9)
     plant = HybridPlant(pp, y0=y0, surface=bar_surface(realism, world))
-    jaws_spec = jaw_spec(realism)
+    jaws_spec = jaw_spec(realism, world)
     jaws = None if jaws_spec.ideal else JawResponse(jaws_spec)
     sensor = sensor or SensorModel.from_config(cfg)
     from regrasp_perception.velocity import VelocityEstimator
