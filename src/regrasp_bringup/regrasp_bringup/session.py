@@ -118,8 +118,9 @@ SIM_STATUS = "sim: simulation"
 
 def stepped_real_time_factor(samples) -> float:
     """Sim time the simulator stepped over the wall time it took, from its diagnostics samples
-    (monotonic time of arrival, stepped_s), oldest first: on the wall clock the stamps follow
-    the system time and jump over the lag the simulator skips, so they alone would always say 1.
+    (wall time, stepped_s), oldest first: stepped_s, not the sim time of the stamps, which on the
+    wall clock follow the system time and jump over the lag the simulator skips (they alone would
+    always say 1). The wall time is the sample's stamp in real time, its arrival in lockstep.
     nan with fewer than two samples."""
     if len(samples) < 2:
         return math.nan
@@ -324,8 +325,13 @@ class RegraspSession:
         for st in msg.status:
             if st.name == self._sim_status_name:
                 kv = {v.key: v.value for v in st.values}
+                # On the wall clock the stamp is the system time at which the simulator said it:
+                # an observer starved by the graph (a normal-priority process beside SCHED_FIFO
+                # ones) takes the samples in a burst, and their arrival times would shrink the
+                # wall time. In lockstep the stamps are sim time: there, the arrival.
+                wall = stamp_seconds(msg.header.stamp) if self.real_time else time.monotonic()
                 try:
-                    sample = (time.monotonic(), float(kv["stepped_s"]))
+                    sample = (wall, float(kv["stepped_s"]))
                 except (KeyError, ValueError):
                     return
                 self.sim_samples.append(sample)
