@@ -8,51 +8,22 @@ it whose __init__ runs first, except the importer's own packages (already being 
 
 from __future__ import annotations
 
-import ast
 from pathlib import Path
 
 import pytest
 
+from regrasp_bringup.results_code import SRC_DIR, project_modules
+from regrasp_bringup.results_code import _imported as imported_names
+
 SRC = Path(__file__).resolve().parents[2] / "src"
 
 
-def our_modules(src: Path = SRC) -> dict[str, Path]:
-    """Dotted module name -> file, for every package src/<distribution>/<package>/."""
-    modules: dict[str, Path] = {}
-    for init in sorted(src.glob("*/*/__init__.py")):
-        root = init.parent.parent
-        for path in sorted(init.parent.rglob("*.py")):
-            parts = list(path.relative_to(root).with_suffix("").parts)
-            if parts[-1] == "__init__":
-                parts = parts[:-1]
-            modules[".".join(parts)] = path
-    return modules
-
-
-def _is_package(modules: dict[str, Path], name: str) -> bool:
-    return modules[name].name == "__init__.py"
-
-
 def imports_of(name: str, path: Path, modules: dict[str, Path]) -> set[str]:
-    """The modules of ours that importing `name` imports."""
-    tree = ast.parse(path.read_text(), filename=str(path))
-    package = name if _is_package(modules, name) else name.rpartition(".")[0]
-    targets: set[str] = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            targets.update(alias.name for alias in node.names)
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package.split(".")
-                base = base[: len(base) - (node.level - 1)]
-                mod = ".".join(base + ([node.module] if node.module else []))
-            else:
-                mod = node.module or ""
-            targets.add(mod)
-            targets.update(f"{mod}.{alias.name}" for alias in node.names)
+    """The modules of ours that importing `name` imports: results_code's reading of its imports,
+    each with the packages above it, less the importer's own packages."""
     own = {".".join(name.split(".")[:i]) for i in range(1, name.count(".") + 2)}
     found: set[str] = set()
-    for target in targets:
+    for target in imported_names(name, path):
         parts = target.split(".")
         for i in range(1, len(parts) + 1):
             mod = ".".join(parts[:i])
@@ -62,7 +33,7 @@ def imports_of(name: str, path: Path, modules: dict[str, Path]) -> set[str]:
 
 
 def import_graph(src: Path = SRC) -> dict[str, set[str]]:
-    modules = our_modules(src)
+    modules = project_modules(src.parent)
     return {name: imports_of(name, path, modules) for name, path in modules.items()}
 
 
@@ -106,12 +77,12 @@ def test_the_walker_sees_the_packages_and_their_imports():
     ],
 )
 def test_a_circle_is_found_also_through_a_function_level_import(tmp_path, files, circle):
-    pkg = tmp_path / "dist" / "pk"
+    pkg = tmp_path / SRC_DIR / "dist" / "pk"
     pkg.mkdir(parents=True)
     (pkg / "__init__.py").write_text("")
     for name, text in files.items():
         (pkg / name).write_text(text)
-    cycle = find_cycle(import_graph(tmp_path))
+    cycle = find_cycle(import_graph(tmp_path / SRC_DIR))
     assert (cycle is not None) == circle, cycle
 
 
