@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from regrasp_bringup.results_code import SRC_DIR, project_modules
-from regrasp_bringup.results_code import _imported as imported_names
+from regrasp_bringup.results_code import imported_modules as imported_names
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 

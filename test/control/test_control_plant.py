@@ -81,3 +81,29 @@ def test_bad_plant_params_refused(kw):
 def test_negative_normal_force_refused():
     with pytest.raises(ValueError, match="press"):
         HybridPlant(P, y0=0.1).step(0.0, -1.0, 1e-3)
+
+
+def test_the_nu_the_bar_slid_under_holds_the_friction_profile():
+    """The truth an estimate of nu/m is judged on (HybridPlant.slid_nu): nu itself on a uniform
+    bar; on one whose friction varies along it, the profile where it slid, not the nominal nu."""
+    from regrasp_common.imperfections import BarSurface
+
+    def slide(surface, y0=0.3):
+        p = HybridPlant(P, y0=y0, surface=surface)
+        assert p.slid_nu == P.nu  # nothing slid yet: the nominal
+        p.s.stuck, p.s.y_dot = False, -0.5
+        run(p, 0.0, 3.0, 0.5)
+        assert p.s.stuck and p.normal_impulse > 0.0
+        return p, y0 - p.s.y
+
+    p, _ = slide(None)
+    assert p.slid_nu == pytest.approx(P.nu, rel=1e-12)
+    # the friction's peak (1 + 0.1) at y = 0.3: a slide of a few cm there sees about 1.1 nu
+    wavelength = 0.4
+    peak = BarSurface(
+        variation=0.1, wavelength=wavelength, phase=math.pi / 2 - 2 * math.pi * 0.3 / wavelength
+    )
+    p, travel = slide(peak)
+    assert 0.0 < travel < 0.05
+    assert 1.09 * P.nu < p.slid_nu <= 1.1 * P.nu
+    assert p.mu_at(0.3) == pytest.approx(1.1 * P.mu)

@@ -56,16 +56,20 @@ class _Parser(argparse.ArgumentParser):
 
 
 def main(argv: list[str] | None = None) -> int:
-    """The command; Ctrl-C at any moment of it is exit 130 without a traceback (issue #28)."""
-    import os
+    """The command; Ctrl-C at any moment of it is exit 130 without a traceback (issue #28), also
+    when it came inside an executor's callback (node_main.Interrupt) and the command ended
+    otherwise."""
     import signal
 
-    if os.environ.get("REGRASP_LAUNCH_ID"):  # a launcher's child starts with SIGINT ignored
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+    from regrasp_common.node_main import INTERRUPT
+
+    # also a launcher's child, which starts with SIGINT ignored
+    signal.signal(signal.SIGINT, INTERRUPT)
     try:
-        return _main(argv)
+        code = _main(argv)
     except KeyboardInterrupt:
         return EXIT_INTERRUPTED
+    return EXIT_INTERRUPTED if INTERRUPT else code
 
 
 def _main(argv: list[str] | None = None) -> int:

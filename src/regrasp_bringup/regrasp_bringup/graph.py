@@ -254,7 +254,9 @@ class Graph:
         return share_sim_clock(source, nodes) if source is not None else 0
 
     def spin_once(self, timeout: float = 0.01) -> None:
-        self.executor.spin_once(timeout_sec=timeout)
+        from regrasp_common.node_main import INTERRUPT
+
+        INTERRUPT.spin_once(self.executor, timeout)
 
     def spin_until(self, predicate: Callable[[], bool], timeout: float) -> bool:
         """Spin until predicate() is true (True) or `timeout` wall seconds passed (False)."""

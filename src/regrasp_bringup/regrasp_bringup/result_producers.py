@@ -66,6 +66,86 @@ register(
     )
 )
 
+# ---- the online estimates judged on the plant's truth --------------------------------------------
+# The regrasp controller alone on model_real's draws (same file, seed and mismatch): nu/m and mu/m
+# against the bar each run drew, its friction profile included (runner.estimate_report).
+ESTIMATES = (
+    ("nu_m_first_slide", "nu/m after the first slide"),
+    ("nu_m", "nu/m at the end"),
+    ("mu_m", "mu/m at the end"),
+)
+
+
+# The jaws' torque constant (realism.tolerances) scales the force the estimate's commands do not
+# see: the second campaign shows what it costs.
+ESTIMATE_CAMPAIGNS = {
+    "the file": (),
+    "the same, the parts' tolerances off": ("--set", "realism.tolerances=false"),
+}
+
+
+def _estimate_collect(out: Path) -> dict:
+    rows = {}
+    for k, label in enumerate(ESTIMATE_CAMPAIGNS):
+        c = json.loads((out / f"c{k}" / "summary.json").read_text())["controllers"]["regrasp"]
+        rows[label] = {"n": c["n"], **{key: c[key] for key, _ in ESTIMATES}}
+    return {"rows": rows}
+
+
+def _estimate_table(s: dict) -> str:
+    head = (
+        "| campaign | estimate | runs that estimate | within 10 % of the truth (of those) | "
+        "\\|relative error\\| p50 / p95 | the prior within 10 % (same runs) |\n"
+        "|---|---|---|---|---|---|\n"
+    )
+    lines = []
+    for campaign, row in s["rows"].items():
+        for key, label in ESTIMATES:
+            e = row[key]
+            err = e["abs_rel_error"]
+            spread = f"{pct(err['p50'])} / {pct(err['p95'])}" if err["p50"] is not None else "–"
+            lines.append(
+                f"| {campaign} | {label} | {e['runs_with_estimate']} of {row['n']} "
+                f"({pct(e['estimated_of_all_runs'])}) | "
+                f"**{pct(e['within_10pct_of_estimated'])}** | {spread} | "
+                f"{pct(e['prior_within_10pct_of_estimated'])} |"
+            )
+    return head + "\n".join(lines)
+
+
+ESTIMATE_BASE = (
+    "sweep",
+    "--config",
+    REAL,
+    "--n",
+    MODEL_N,
+    "--seed",
+    SEED,
+    "--mismatch",
+    REAL_MISMATCH,
+    "--controllers",
+    "regrasp",
+    "--workers",
+    "2",
+    "--quiet",
+    "--no-plots",
+)
+register(
+    Producer(
+        name="estimate",
+        description="1-D plant, config/manipulator_h_real.yaml with every imperfection on, "
+        f"+-30 % mass, +-20 % mu and nu, {TOLD}, {MODEL_N} draws (model_real's), the regrasp "
+        "controller: its nu/m and mu/m estimates against the bar each run drew; then the same "
+        "without the parts' tolerances",
+        commands=tuple(
+            (*ESTIMATE_BASE, *extra, "--out", f"{{out}}/c{k}")
+            for k, extra in enumerate(ESTIMATE_CAMPAIGNS.values())
+        ),
+        collect=_estimate_collect,
+        table=_estimate_table,
+    )
+)
+
 # ---- the same, one imperfection at a time --------------------------------------------------------
 ONE_AT_A_TIME_N = "100"  # per row: 6 rows, about 10 min on two free cores
 # One part at a time (each group of switches alone); a row per switch is `SWITCHES` instead of
@@ -95,10 +175,35 @@ def _one_collect(out: Path) -> dict:
     for label in LABELS:
         cs = _sweep_collect(out / label)["controllers"]
         rows[label] = {
-            name: {k: c[k] for k in ("within_1mm", "within_2mm", "dropped", "n")}
+            name: {k: c[k] for k in ("within_1mm", "within_2mm", "dropped", "n", "error_m")}
             for name, c in cs.items()
         }
     return {"n": int(ONE_AT_A_TIME_N), "rows": rows}
+
+
+BUDGET_CONTROLLER = "regrasp"
+
+
+def _budget_table(s: dict) -> str:
+    """The final position's error budget of BUDGET_CONTROLLER: each part's |error| percentiles
+    and how far its p95 lies above the ideal parts' (the 'none' row)."""
+    if BUDGET_CONTROLLER not in s["rows"]["none"]:
+        return ""
+    base = s["rows"]["none"][BUDGET_CONTROLLER]["error_m"]["p95"]
+    lines = [
+        f"Error budget of `{BUDGET_CONTROLLER}` (the same runs):\n",
+        "| imperfections on | within 1 mm | \\|error\\| p50 / p95 (mm) | p95 above the ideal "
+        "parts' (mm) |\n|---|---|---|---|",
+    ]
+    for label, cs in s["rows"].items():
+        c = cs[BUDGET_CONTROLLER]
+        e = c["error_m"]
+        extra = "–" if label == "none" else f"{1e3 * (e['p95'] - base):+.2f}"
+        lines.append(
+            f"| {label} | {pct(c['within_1mm'])} | {1e3 * e['p50']:.2f} / {1e3 * e['p95']:.2f} "
+            f"| {extra} |"
+        )
+    return "\n".join(lines)
 
 
 def _one_table(s: dict) -> str:
@@ -121,7 +226,8 @@ def _one_table(s: dict) -> str:
             label, f"{label} (" + ", ".join(f"`{x}`" for x in GROUPS[label]) + ")"
         )
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
-    return head + "\n".join(lines)
+    budget = _budget_table(s)
+    return head + "\n".join(lines) + (f"\n\n{budget}" if budget else "")
 
 
 register(

@@ -17,6 +17,7 @@ changed since (`stale_results`), and `--check --strict` fails on one.
 from __future__ import annotations
 
 import ast
+import functools
 import hashlib
 import json
 from pathlib import Path
@@ -45,11 +46,18 @@ def project_modules(root: Path) -> dict[str, Path]:
     return mods
 
 
-def _imported(name: str, path: Path) -> set[str]:
+def imported_modules(name: str, path: Path) -> set[str]:
     """The module names a module's source imports (relative imports resolved; a `from a import
     b` gives both a and a.b, b being a module or a name in a)."""
-    tree = ast.parse(path.read_text(), filename=str(path))
-    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    stat = path.stat()
+    return set(_imported(name, str(path), stat.st_mtime_ns, stat.st_size))
+
+
+@functools.lru_cache(maxsize=4096)
+def _imported(name: str, path: str, _mtime_ns: int, _size: int) -> frozenset[str]:
+    # cached on the file's state: `--check` walks one closure per producer over the same files
+    tree = ast.parse(Path(path).read_text(), filename=path)
+    package = name if Path(path).name == "__init__.py" else name.rpartition(".")[0]
     out: set[str] = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
@@ -63,7 +71,7 @@ def _imported(name: str, path: Path) -> set[str]:
                 mod = node.module or ""
             out.add(mod)
             out.update(f"{mod}.{a.name}" for a in node.names)
-    return out
+    return frozenset(out)
 
 
 def import_closure(seeds: set[str], modules: dict[str, Path]) -> set[str]:
@@ -75,7 +83,7 @@ def import_closure(seeds: set[str], modules: dict[str, Path]) -> set[str]:
         if name in seen:
             continue
         seen.add(name)
-        found = _imported(name, modules[name])
+        found = imported_modules(name, modules[name])
         parts = name.split(".")
         found.update(".".join(parts[:i]) for i in range(1, len(parts)))
         todo.extend(m for m in found if m in modules and m not in seen)

@@ -107,6 +107,8 @@ class SessionResult:
     stepped_real_time_factor: float = math.nan
     phases: list[dict] = field(default_factory=list)
     faults: list[dict] = field(default_factory=list)  # injected: what, when (sim time), phase
+    # the supervisor's last nu/m and mu/m estimates ({key: {value, sigma}}, None while unknown)
+    estimate: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
@@ -114,6 +116,18 @@ class SessionResult:
 
 # The simulator's diagnostics task (sim_node: diagnostics.add("simulation", ...)).
 SIM_STATUS = "sim: simulation"
+
+
+def status_estimate(status) -> dict:
+    """The nu/m and mu/m estimates of a SupervisorStatus: {key: {value, sigma}}, None where
+    unknown (NaN in the message) or without a status."""
+    out = {}
+    for key in ("nu_over_m", "mu_over_m"):
+        v = getattr(status, key, math.nan) if status is not None else math.nan
+        sd = getattr(status, f"{key}_sigma", math.nan) if status is not None else math.nan
+        known = math.isfinite(v) and math.isfinite(sd)
+        out[key] = {"value": float(v) if known else None, "sigma": float(sd) if known else None}
+    return out
 
 
 def stepped_real_time_factor(samples) -> float:
@@ -510,6 +524,7 @@ class RegraspSession:
             stepped_real_time_factor=stepped_real_time_factor(self.sim_samples[first_sample:]),
             phases=[dict(p) for p in self.phase_log],
             faults=[dict(e) for e in self.injector.events],
+            estimate=status_estimate(self.status),
         )
 
     def close(self) -> None:
@@ -606,7 +621,7 @@ class FaultInjector:
         graph.executor.remove_node(node)
         # rclpy's EventsExecutor still runs events it queued for a removed node: let them run out.
         for _ in range(5):
-            graph.executor.spin_once(timeout_sec=0.001)
+            graph.spin_once(0.001)
         close = getattr(node, "close", None)
         if callable(close):
             close()

@@ -58,6 +58,48 @@ class StopRequest:
             signal.signal(s, h)
 
 
+class Interrupt:
+    """A command's Ctrl-C (SIGINT), as KeyboardInterrupt, but never inside an executor's spin.
+
+    rclpy's EventsExecutor runs a node's callback from C++ and swallows what it raises (it logs
+    "Exception in 'subscriptions' callback" with the stack and goes on), so a KeyboardInterrupt that
+    lands in a callback of the command's own process is lost. While `deferring`, the handler only
+    records the signal; `spin_once` raises it when the spin has returned. `regrasp` (cli.main)
+    installs the process's one instance, INTERRUPT; a node's own process (run_node) takes its stop
+    with StopRequest instead.
+    """
+
+    def __init__(self) -> None:
+        self.signal: int | None = None  # the last one that came: the command's exit is 130
+        self.pending = False  # came while deferring, not raised yet
+        self.deferring = 0
+
+    def __call__(self, signum, _frame) -> None:
+        self.signal = signum
+        if self.deferring:
+            self.pending = True
+        else:
+            raise KeyboardInterrupt
+
+    def __bool__(self) -> bool:
+        return self.signal is not None
+
+    def spin_once(self, executor, timeout_sec: float) -> None:
+        """executor.spin_once with the signal held off its callbacks; KeyboardInterrupt after it
+        if one came during it (raised once: the spins of the clean-up after it run)."""
+        self.deferring += 1
+        try:
+            executor.spin_once(timeout_sec=timeout_sec)
+        finally:
+            self.deferring -= 1
+        if self.pending:
+            self.pending = False
+            raise KeyboardInterrupt
+
+
+INTERRUPT = Interrupt()
+
+
 def executor_kind() -> str:
     """The executor named by REGRASP_EXECUTOR (default single); a bad name is a ConfigError."""
 
@@ -95,7 +137,7 @@ def spin_until(executor, predicate, timeout_s: float, step_s: float = 0.01, cont
     while not predicate():
         if time.monotonic() >= end or (context is not None and not context.ok()):
             return bool(predicate())
-        executor.spin_once(timeout_sec=step_s)
+        INTERRUPT.spin_once(executor, step_s)
     return True
 
 

@@ -232,8 +232,9 @@ def run(args) -> int:
     # and --latency change the fact for both, as a --set of those keys would.
     rate = args.camera_rate if args.camera_rate is not None else cfg.camera.rate
     latency = args.latency if args.latency is not None else cfg.camera.latency
-    overrides.update({"camera.rate": rate, "camera.latency": latency})
-    cfg = with_overrides(cfg, overrides)
+    camera = {"camera.rate": rate, "camera.latency": latency}
+    cfg = with_overrides(cfg, camera)
+    overrides.update(camera)
     # Each value as the config took it (250 for a float key is 250.0): the nodes' parameters are
     # typed, and an INTEGER for a DOUBLE parameter is refused by rclpy.
     overrides = typed_overrides(cfg, overrides)

@@ -102,20 +102,41 @@ def _recovery_summary(rs: list[dict], tolerance_m: float) -> dict:
         for r in rs
         if not r["success"] and r.get("tosses_left") not in (None, "") and int(r["tosses_left"]) > 0
     )
-    errs = [r.get("nu_m_first_rel_error") for r in rs]
-    known = [abs(float(e)) for e in errs if e not in (None, "") and math.isfinite(float(e))]
-    within = sum(1 for e in known if e <= 0.10)
-    return {
+    out = {
         "tosses": {str(k): v for k, v in sorted(tosses.items())},
         "off_goal_with_tosses_left": off_with_left,
-        "nu_m_first_slide": {
+    }
+    # the estimates against the plant's truth (its friction profile included: runner.py)
+    for key, col in (("nu_m_first_slide", "nu_m_first"), ("nu_m", "nu_m"), ("mu_m", "mu_m")):
+        estimated = [r for r in rs if _finite(r.get(f"{col}_rel_error"))]
+        known = [abs(float(r[f"{col}_rel_error"])) for r in estimated]
+        within = sum(1 for e in known if e <= 0.10)
+        # what an estimate that echoed the controller's prior would score on the same runs
+        priors = [
+            abs(float(r[f"{col}_prior"]) / float(r[f"{col}_true"]) - 1.0)
+            for r in estimated
+            if _finite(r.get(f"{col}_prior")) and _finite(r.get(f"{col}_true"))
+        ]
+        out[key] = {
+            "prior_within_10pct_of_estimated": (
+                sum(1 for e in priors if e <= 0.10) / len(priors) if priors else None
+            ),
             "runs_with_estimate": len(known),
+            "estimated_of_all_runs": len(known) / n if n else 0.0,
             "within_10pct": within,
             "within_10pct_of_all_runs": within / n if n else 0.0,
             "within_10pct_of_estimated": within / len(known) if known else None,
             "abs_rel_error": percentiles(known),
-        },
-    }
+        }
+    return out
+
+
+def _finite(x) -> bool:
+    """A number (a CSV cell or a row's value) that is finite; None and '' are not."""
+    try:
+        return x not in (None, "") and math.isfinite(float(x))
+    except (TypeError, ValueError):
+        return False
 
 
 def _mean(values):

@@ -239,6 +239,7 @@ def recovery_columns(r, cfg) -> dict:
         out[f"{col}_est"] = e.get("value")
         out[f"{col}_sigma"] = e.get("sigma")
         out[f"{col}_true"] = e.get("truth")
+        out[f"{col}_prior"] = e.get("nominal")  # the controller's own (the config's) figure
         out[f"{col}_rel_error"] = e.get("relative_error")
     return out
 

@@ -87,6 +87,23 @@ class HybridPlant:
         self.max_positive_work = 0.0
         self.last_friction = 0.0
         self.last_accel = 0.0
+        # For judging an estimate of nu/m (never the controller's): the kinetic friction's impulse
+        # and the normal force's over the sliding intervals, both times the friction profile.
+        self.kinetic_impulse = 0.0
+        self.normal_impulse = 0.0
+
+    @property
+    def slid_nu(self) -> float:
+        """The nu the bar slid under: sum of nu(y) f_N dt over sum of f_N dt while it slid (the
+        friction profile along the bar weighed by the force that acted), nu where it never slid
+        under a force. What an estimate of nu/m from the slide should find, times the mass."""
+        if self.normal_impulse <= 0.0:
+            return self.p.nu
+        return self.kinetic_impulse / self.normal_impulse
+
+    def mu_at(self, y: float) -> float:
+        """mu where the jaws touch the bar at y (the profile along the bar included)."""
+        return self.p.mu * (self.surface.friction_factor(y) if self.surface is not None else 1.0)
 
     @property
     def bar_height(self) -> float:
@@ -149,6 +166,8 @@ class HybridPlant:
             h = max(t_ev, 0.0) if event else remaining
             dy = yd * h + 0.5 * acc * h * h
             if not in_band:
+                self.kinetic_impulse += kinetic * h
+                self.normal_impulse += normal_force * h
                 work = f * dy
                 self.friction_work += work
                 if work > self.max_positive_work:

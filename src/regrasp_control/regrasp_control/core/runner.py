@@ -379,7 +379,7 @@ def run_regrasp(
         res.regrasp_time = settled_since
     res.tosses = ctl.tosses
     res.toss_efficiency = ctl.toss_efficiency
-    res.estimate = estimate_report(ctl, plant.p)
+    res.estimate = estimate_report(ctl, plant)
     t_last = s.t
     trs = ctl.transitions
     res.transitions = [
@@ -393,11 +393,14 @@ def run_regrasp(
     return res
 
 
-def estimate_report(ctl: RegraspController, truth: PlantParams) -> dict:
+def estimate_report(ctl: RegraspController, plant: HybridPlant) -> dict:
     """The controller's nu/m and mu/m estimates with their errors against the plant's truth (the
-    truth is for this report only: the controller never sees it)."""
+    truth is for this report only: the controller never sees it). The truth holds the friction
+    profile along the bar: nu/m is the nu the bar slid under (HybridPlant.slid_nu) over its mass,
+    mu/m the mu where it came to rest (where the slip onsets that estimate it are measured)."""
     out = {}
-    true_nu_m, true_mu_m = truth.nu / truth.mass, truth.mu / truth.mass
+    mass = plant.p.mass
+    true_nu_m, true_mu_m = plant.slid_nu / mass, plant.mu_at(plant.s.y) / mass
     for key, est, true in (
         ("nu_over_m", ctl.nu_over_m, true_nu_m),
         ("nu_over_m_first_slide", ctl.first_slide_nu_over_m, true_nu_m),
