@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 from regrasp_testing.measurements import meas
 
+from regrasp_bringup.model_runner import run_regrasp
 from regrasp_common.arm_profiles import ArmResponse, profile
 from regrasp_common.config import load_config
 from regrasp_common.variants import PRESETS, replace_options
 from regrasp_control.core.arm_observer import ArmObserver
 from regrasp_control.core.phases import MAX_CLAMP_CORRECTION, Flight, Run, learn_clamp
-from regrasp_control.core.runner import run_regrasp
 from regrasp_control.core.state_machine import (
     ControllerParams,
     Phase,

@@ -7,9 +7,9 @@ import random
 
 import pytest
 
+from regrasp_bringup.model_runner import SensorModel, run_regrasp
 from regrasp_common.config import load_config
 from regrasp_control.core.estimator import AT_REST, MAX_REJECTIONS, OUTLIER_GATE, BarStateFilter
-from regrasp_control.core.runner import SensorModel, run_regrasp
 from regrasp_perception.velocity import backward_difference
 
 CONFIG_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config")

@@ -7,11 +7,11 @@ from pathlib import Path
 
 import pytest
 
+from regrasp_bringup.model_runner import SensorModel, run_regrasp
 from regrasp_common.config import ConfigError, load_config, with_overrides
 from regrasp_control.core.controller_params import ControllerParams, fast_settings
 from regrasp_control.core.fast_plan import catch_offset, flight_friction_accel, plan_toss
 from regrasp_control.core.friction import G
-from regrasp_control.core.runner import SensorModel, run_regrasp
 from regrasp_control.core.state_machine import RegraspController
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -192,10 +192,10 @@ def test_the_open_loop_tosss_nominal_model_is_the_nominal_plant():
     driven through the fast_lab arm at its nominal gain, command for command: push clamped at +A,
     release, rise at -A, the guidance's deceleration. It must agree, or the open-loop baseline
     would miss its own catch point with a perfect arm."""
+    from regrasp_bringup.model_runner import plant_params
     from regrasp_common.arm_profiles import ArmResponse, profile
     from regrasp_control.core.fast_plan import NominalToss
-    from regrasp_control.core.plant import HybridPlant
-    from regrasp_control.core.runner import plant_params
+    from regrasp_sim.hybrid_plant import HybridPlant
 
     cfg = fast_cfg(**{"fast.arm_lag": profile("fast_lab").lag})
     s = fast_settings(cfg)
@@ -231,7 +231,7 @@ def test_the_open_loop_toss_lands_on_its_catch_point_with_the_nominal_arm(y0, yd
     import dataclasses
     import re
 
-    import regrasp_control.core.runner as runner
+    import regrasp_bringup.model_runner as runner
 
     cfg = fast_cfg(
         **{

@@ -5,7 +5,7 @@ import math
 import pytest
 
 from regrasp_control.core.friction import G
-from regrasp_control.core.plant import HybridPlant, PlantParams
+from regrasp_sim.hybrid_plant import HybridPlant, PlantParams
 
 P = PlantParams(mass=0.156, length=0.4, mu=0.85, nu=0.8, epsilon=0.005, max_accel=150.0)
 

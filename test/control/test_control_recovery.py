@@ -6,8 +6,8 @@ import os
 
 import pytest
 
+from regrasp_bringup.model_runner import run_regrasp
 from regrasp_common.config import load_config, with_overrides
-from regrasp_control.core.runner import run_regrasp
 
 CONFIG_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config")
 

@@ -9,8 +9,8 @@ import sys
 
 import pytest
 
+from regrasp_bringup.model_runner import SensorModel, run_regrasp
 from regrasp_common.config import load_config, with_overrides
-from regrasp_control.core.runner import SensorModel, run_regrasp
 from regrasp_control.core.state_machine import PRESETS
 
 CONFIG_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config")

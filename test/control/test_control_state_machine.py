@@ -129,7 +129,7 @@ def test_core_imports_no_rclpy():
     import sys
 
     code = (
-        "import sys, regrasp_control.core, regrasp_control.core.runner; "
+        "import sys, regrasp_control.core, regrasp_bringup.model_runner; "
         "sys.exit(1 if 'rclpy' in sys.modules else 0)"
     )
     assert subprocess.run([sys.executable, "-c", code], timeout=60).returncode == 0

@@ -86,8 +86,8 @@ def test_the_state_machine_releases_no_toss_under_a_veto():
     """On the 1-D plant: a veto set before the toss ends the regrasp at the release in ABORT, the
     bar clamped (not dropped, at most the hold's few mm from where it was); cleared, it
     succeeds."""
+    from regrasp_bringup import model_runner as runner
     from regrasp_common.config import load_config
-    from regrasp_control.core import runner
     from regrasp_control.core.state_machine import RegraspController
 
     cfg = load_config("config/sim_paper.yaml")

@@ -134,8 +134,8 @@ def regrasp_run():
     """The paper's hardware scenario (config/manipulator_h.yaml) on the 1-D plant."""
     import os
 
+    from regrasp_bringup.model_runner import run_regrasp
     from regrasp_common.config import load_config
-    from regrasp_control.core.runner import run_regrasp
 
     run = run_regrasp(
         load_config(

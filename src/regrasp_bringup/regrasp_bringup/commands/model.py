@@ -69,7 +69,7 @@ def run(args) -> int:
     variant = args.controller or (cfg.controller.variant if cfg.controller else "regrasp")
     out = check_out_dir(args.out)  # refused (exit 2) before the run: see regrasp_bringup.outdir
 
-    from regrasp_control.core.runner import run_regrasp
+    from regrasp_bringup.model_runner import run_regrasp
 
     prepare_out_dir(out, "model")
     res = run_regrasp(cfg, controller=variant, seed=args.seed)

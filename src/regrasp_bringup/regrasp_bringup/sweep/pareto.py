@@ -57,9 +57,9 @@ def pareto_front(points: list[tuple[float, float]]) -> list[int]:
 
 
 def main(argv=None) -> int:
+    from regrasp_bringup.model_runner import SensorModel, run_regrasp
     from regrasp_bringup.sweep.draws import draw_runs, parse_mismatch
     from regrasp_bringup.sweep.results import percentiles
-    from regrasp_control.core.runner import SensorModel, run_regrasp
 
     ap = argparse.ArgumentParser(prog="python -m regrasp_bringup.sweep.pareto")
     ap.add_argument("--config", default="config/sim_paper.yaml")

@@ -106,7 +106,7 @@ def _recovery_summary(rs: list[dict], tolerance_m: float) -> dict:
         "tosses": {str(k): v for k, v in sorted(tosses.items())},
         "off_goal_with_tosses_left": off_with_left,
     }
-    # the estimates against the plant's truth (its friction profile included: runner.py)
+    # the estimates against the plant's truth (its friction profile included: model_runner.py)
     for key, col in (("nu_m_first_slide", "nu_m_first"), ("nu_m", "nu_m"), ("mu_m", "mu_m")):
         estimated = [r for r in rs if _finite(r.get(f"{col}_rel_error"))]
         known = [abs(float(r[f"{col}_rel_error"])) for r in estimated]

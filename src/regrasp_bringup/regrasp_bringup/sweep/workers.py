@@ -148,8 +148,8 @@ def run_model(cfg, draw: Draw, controller, velocity_window: int | None = None, i
     and sensor faults, a regrasp_common.inject.SimInjection); the runner's RunResult."""
     import dataclasses
 
+    from regrasp_bringup.model_runner import SensorModel, run_regrasp
     from regrasp_common.inject import SimInjection
-    from regrasp_control.core.runner import SensorModel, run_regrasp
 
     inj = injection if injection is not None else SimInjection()
     window = velocity_window or cfg.plant.velocity_window

@@ -6,8 +6,9 @@ compensation. clqr: LQR gains on (20)-(21) (continuous and discrete time), f* (2
 clipped law (28). messages: Measurement in, Command out, Phase, Transition, Outcome.
 controller_params: the controller's model and settings from the config. phases: one controller
 per phase of Section 4.3. state_machine: the combined controller that switches between them, with
-its fault handling (the variants' switches: regrasp_common.variants). plant: the 1-D hybrid plant of
-the gripper and the bar.  runner: one regrasp on the plant.
+its fault handling (the variants' switches: regrasp_common.variants). The 1-D hybrid plant the
+controller is tried on is the world's, not the controller's: regrasp_sim.hybrid_plant, and one
+regrasp on it regrasp_bringup.model_runner.
 """
 
 from regrasp_common.variants import PRESETS, ControllerOptions, controller_options
@@ -20,7 +21,6 @@ from regrasp_control.core.clqr import (
 )
 from regrasp_control.core.controller_params import ControllerParams
 from regrasp_control.core.messages import Command, Measurement, Outcome, Phase
-from regrasp_control.core.plant import HybridPlant, PlantParams
 from regrasp_control.core.state_machine import RegraspController
 
 __all__ = [
@@ -29,8 +29,6 @@ __all__ = [
     "closed_loop_matrix",
     "discrete_lqr_gains",
     "lqr_gains",
-    "HybridPlant",
-    "PlantParams",
     "PRESETS",
     "Command",
     "ControllerOptions",

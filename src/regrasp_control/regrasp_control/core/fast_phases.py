@@ -37,7 +37,7 @@ from regrasp_control.core.fast_plan import (
     stop_distance,
 )
 from regrasp_control.core.friction import G, friction_force, net_tangential_force
-from regrasp_control.core.phases import GRIPPER_REST_SPEED
+from regrasp_control.core.messages import GRIPPER_REST_SPEED, Phase
 from regrasp_control.core.time_limit import TimeLimit
 
 # The gripper's brake settles to rest with this time constant in control periods (see
@@ -185,7 +185,6 @@ def remember_input(ctl, run, m, cmd, y_dot: float) -> None:
     clamp's friction turns y_dot past zero by more than the Karnopp band), so the stop the clamp
     brings within |y_dot| / (nu F / m - g - a) (the friction's lower bound) is told to it.
     """
-    Phase = type(ctl.phase)  # state_machine.Phase (no import: state_machine imports this module)
 
     fr, p = run.fast, ctl.p
     fr.input_t, fr.input_fn, fr.input_ydot = m.t, cmd.normal_force, y_dot
@@ -239,7 +238,6 @@ def accept_bound(ctl, run) -> float:
 # ---- start ---------------------------------------------------------------------------------------
 def begin(ctl, run, m, limit: TimeLimit):
     """Plan the fast regrasp from the first object state; toss or slide."""
-    Phase = type(ctl.phase)  # state_machine.Phase (no import: state_machine imports this module)
 
     s = ctl.fast_settings
     p = ctl.p
@@ -288,7 +286,6 @@ def begin(ctl, run, m, limit: TimeLimit):
 
 # ---- toss ----------------------------------------------------------------------------------------
 def push(ctl, run, m):
-    Phase = type(ctl.phase)  # state_machine.Phase (no import: state_machine imports this module)
 
     fr, s = run.fast, run.fast.settings
     A = s.accel_limit
@@ -332,7 +329,6 @@ def _stop_point(y: float, y_dot: float, decel: float) -> float:
 
 
 def rise(ctl, run, m):
-    Phase = type(ctl.phase)  # state_machine.Phase (no import: state_machine imports this module)
 
     fr, s = run.fast, run.fast.settings
     A = s.accel_limit
@@ -374,7 +370,6 @@ def guide(ctl, run, m):
 
 
 def _catch_check(ctl, run, m):
-    Phase = type(ctl.phase)  # state_machine.Phase (no import: state_machine imports this module)
 
     fr, s, p = run.fast, run.fast.settings, ctl.p
     lead = s.jaw_delay + p.control_period
@@ -452,7 +447,6 @@ def _friction_decel_low(ctl, fr, normal_force: float | None = None) -> float:
 
 
 def start_slide(ctl, run, m, why: str):
-    Phase = type(ctl.phase)  # state_machine.Phase (no import: state_machine imports this module)
 
     fr = run.fast
     error = m.y - run.y_goal
@@ -485,7 +479,6 @@ def slide(ctl, run, m):
     """Jaws open: push at +A, then decelerate the relative motion with the arm (-A: its
     deceleration is measured, the friction's is not) down to fast.brake_speed, then the friction
     brake, asked for when the bar's stop at the brake's lower bound reaches the goal."""
-    Phase = type(ctl.phase)  # state_machine.Phase (no import: state_machine imports this module)
 
     fr, s, p = run.fast, run.fast.settings, ctl.p
     if fr.approach:
@@ -545,7 +538,6 @@ def slide(ctl, run, m):
 
 
 def hold(ctl, run, m):
-    Phase = type(ctl.phase)  # state_machine.Phase (no import: state_machine imports this module)
 
     fr, s, p = run.fast, run.fast.settings, ctl.p
     stop = s.jaw_delay + fr.clamp_speed / max(_brake_decel_low(ctl, fr, 0.0), 1e-6)

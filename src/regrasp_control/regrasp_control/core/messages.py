@@ -34,6 +34,10 @@ TOSSING = (Phase.IMPULSE, Phase.ENERGY_PUMPING)
 CLAMPED = (Phase.CATCH, Phase.HOLD, Phase.DONE, Phase.ABORT)
 
 
+# Gripper speed below which the arm counts as at rest after braking, m/s.
+GRIPPER_REST_SPEED = 1e-3
+
+
 @dataclass(frozen=True)
 class Measurement:
     """What the controller sees at time t (seconds, the caller's clock: sim time in the graph)."""

@@ -22,7 +22,7 @@ import dataclasses
 import math
 import statistics
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 from regrasp_common.variants import ControllerOptions
 from regrasp_control.core import clqr as clqr_mod
@@ -37,7 +37,7 @@ from regrasp_control.core.energy import (
 )
 from regrasp_control.core.estimator import BarStateFilter
 from regrasp_control.core.friction import G, friction_force, net_tangential_force
-from regrasp_control.core.messages import Command, Measurement, Phase
+from regrasp_control.core.messages import GRIPPER_REST_SPEED, Command, Measurement, Phase
 from regrasp_control.core.online_estimation import (
     UNKNOWN,
     Estimate,
@@ -46,10 +46,11 @@ from regrasp_control.core.online_estimation import (
 )
 from regrasp_control.core.toss_plan import TossEfficiency, TossRecord
 
+if TYPE_CHECKING:  # fast_phases imports this module
+    from regrasp_control.core.fast_phases import FastRun
+
 # Floating-point slack on phase durations that are whole control periods.
 TIME_SLACK = 1e-9
-# Gripper speed below which the arm counts as at rest after braking, m/s.
-GRIPPER_REST_SPEED = 1e-3
 # The slide's integral action runs while the (filtered) bar is slower than this downward: stuck or
 # creeping above the goal, not sliding on its own (the filter's y_dot is good to a few cm/s), m/s.
 INTEGRAL_SPEED = 0.05
@@ -147,7 +148,7 @@ class Run:
     rest_stamp: float = math.nan  # last sample stamp at which the bar was still at rest
     last_sample: float = -math.inf  # stamp of the last camera sample fed to the estimators
     first_slide_estimate: Estimate = UNKNOWN  # nu/m when the first sliding segment ended
-    fast: object = None  # fast_phases.FastRun in controller.mode fast
+    fast: FastRun | None = None  # controller.mode fast
     # a late, inexact arm (predict_arm, release_on_braking, resume_slide)
     arm: ArmObserver | None = None  # the arm's fitted delay and gain
     separated: bool = True  # the jaws have opened after the release

@@ -31,8 +31,8 @@ from regrasp_common.variants import ControllerOptions, controller_options
 from regrasp_control.core.controller_params import ControllerParams
 from regrasp_control.core.energy import energy
 from regrasp_control.core.messages import Measurement, Phase
-from regrasp_control.core.plant import HybridPlant, PlantParams
 from regrasp_control.core.state_machine import RegraspController
+from regrasp_sim.hybrid_plant import HybridPlant, PlantParams
 
 # `--inject frame_freeze`: how long the camera repeats its frame (regrasp_common.inject), s.
 FRAME_FREEZE_S = 0.1

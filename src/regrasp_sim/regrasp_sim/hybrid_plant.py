@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from regrasp_control.core.friction import G
+from regrasp_common.physics import G
 
 # Sub-intervals a step may be split into (band entry, stick, exit): more means a bug, not physics.
 _MAX_EVENTS = 8
