@@ -48,6 +48,12 @@ from regrasp_control.core import (
     RegraspController,
     controller_options,
 )
+from regrasp_control.core.input_faults import (
+    CLOCK_SKEW_S,
+    FUTURE,
+    PAIRING_SLACK_S,
+    object_input_fault,
+)
 from regrasp_control.core.messages import blind_measurement
 from regrasp_control.core.state_machine import replace_options
 from regrasp_control.core.watchdog import ON_TIME_PERIODS, Silence, SilenceWatchdog
@@ -78,12 +84,6 @@ CONFIG_SECTIONS = (
 WORLD_FRAME = "world"
 # The Regrasp action's feedback goes out at most this often (wall time); a new phase at once.
 FEEDBACK_MAX_RATE_HZ = 50.0
-# A gripper state older than the newest object state by more than this is late (s; as the state
-# machine).
-LATE_SLACK_S = 1e-6
-# An object state stamped more than this ahead of the node's clock is from the future (s): the
-# tracker's (or the camera's) clock is wrong, and the tracker is blamed, not the arm controller.
-FUTURE_SLACK_S = 0.01
 # Slack on the camera schedule's oldest object state before a control step counts it as stale (s).
 STALE_SLACK_S = 5e-4
 # Object states kept to pair a gripper state with the newest one not newer than it: the camera and
@@ -98,24 +98,20 @@ ZERO_TIME = TimeMsg()
 def object_state_fault(
     msg: ObjectState, previous: ObjectState | None, now: float = math.inf
 ) -> str:
-    """Why this object state is a fault on its own (empty when it is not): marked valid but not
-    finite, stamped before the one it follows, or stamped ahead of the clock `now` (s)."""
-    if msg.valid and not (math.isfinite(msg.y) and math.isfinite(msg.y_dot)):
-        return f"non-finite object state marked valid: y={msg.y!r}, y_dot={msg.y_dot!r}"
+    """Why this object state is a fault on its own as it arrives (empty when it is not): the
+    state machine's check (core/input_faults.py) against the one it follows and the node's clock
+    `now` (s)."""
     t = stamp_seconds(msg.header.stamp)
-    if msg.valid and now > 0.0 and t > now + FUTURE_SLACK_S:
-        return (
-            f"object state from the future: stamp {t:.6f} s is {t - now:.3f} s ahead of the "
-            "clock: the tracker's (camera's) clock is wrong"
-        )
-    if previous is not None and stamp_seconds(msg.header.stamp) < stamp_seconds(
-        previous.header.stamp
-    ):
-        return (
-            f"object state out of order: stamp {stamp_seconds(msg.header.stamp):.6f} s after "
-            f"{stamp_seconds(previous.header.stamp):.6f} s"
-        )
-    return ""
+    return object_input_fault(
+        msg.valid,
+        msg.y,
+        msg.y_dot,
+        t,
+        stamp_seconds(previous.header.stamp) if previous is not None else -math.inf,
+        now=now if now > 0.0 else math.inf,
+        slack=CLOCK_SKEW_S,
+        now_is="the clock: the tracker's (camera's) clock is wrong",
+    )
 
 
 def _timeout(description: str):
@@ -240,7 +236,7 @@ class SupervisorNode(Node):
         # aborts. Checked here as well, because the newest one may replace it before the next
         # control step.
         why = object_state_fault(msg, self.object_state, now_seconds(self))
-        if why.startswith("object state from the future"):
+        if why.startswith(FUTURE):
             # Not kept: every gripper state would look late next to it (and the arm controller
             # would be blamed for the silence that follows).
             self.get_logger().error(f"bad object state: {why}", throttle_duration_sec=1.0)
@@ -262,7 +258,7 @@ class SupervisorNode(Node):
         measurement pairs two streams by their stamps); the newest one when every kept one is
         newer (the step then judges it)."""
         for o in reversed(self._object_states):
-            if stamp_seconds(o.header.stamp) <= t + LATE_SLACK_S:
+            if stamp_seconds(o.header.stamp) <= t + PAIRING_SLACK_S:
                 return o
         return self.object_state
 
@@ -287,7 +283,7 @@ class SupervisorNode(Node):
         m = self._measurement(msg)
         late = m.t < self._last_step_stamp or (
             m.object_valid
-            and (m.object_stamp > m.t + LATE_SLACK_S or m.object_stamp < self._used_object_stamp)
+            and (m.object_stamp > m.t + PAIRING_SLACK_S or m.object_stamp < self._used_object_stamp)
         )
         if late:
             # Older than every kept camera image, or than the last step: a late gripper state (the

@@ -52,6 +52,7 @@ from regrasp_control.core.friction import (
     friction_force,
     net_tangential_force,
 )
+from regrasp_control.core.input_faults import gripper_input_fault, object_input_fault
 from regrasp_control.core.messages import (
     CLAMPED,
     IN_FLIGHT,
@@ -859,33 +860,11 @@ class RegraspController:
 
     # ---- helpers ---------------------------------------------------------------------------------
     def _input_fault(self, m: Measurement) -> str:
-        if not (
-            math.isfinite(m.t)
-            and math.isfinite(m.gripper_height)
-            and math.isfinite(m.gripper_velocity)
-        ):
-            return (
-                f"non-finite gripper input: t={m.t!r}, height={m.gripper_height!r}, "
-                f"velocity={m.gripper_velocity!r}"
-            )
-        if m.t < self._last_t:
-            return f"time went backwards: t = {m.t} s after {self._last_t} s"
-        if m.object_valid:
-            if not (
-                math.isfinite(m.y) and math.isfinite(m.y_dot) and math.isfinite(m.object_stamp)
-            ):
-                return (
-                    f"non-finite object state marked valid: y={m.y!r}, y_dot={m.y_dot!r}, "
-                    f"stamp={m.object_stamp!r}"
-                )
-            if m.object_stamp < self._last_stamp:
-                return (
-                    f"object state out of order: stamp {m.object_stamp} s "
-                    f"after {self._last_stamp} s"
-                )
-            if m.object_stamp > m.t + 1e-6:
-                return f"object state from the future: stamp {m.object_stamp} s > t {m.t} s"
-        return ""
+        return gripper_input_fault(
+            m.t, m.gripper_height, m.gripper_velocity, self._last_t
+        ) or object_input_fault(
+            m.object_valid, m.y, m.y_dot, m.object_stamp, self._last_stamp, now=m.t
+        )
 
     def _energy_of(self, m: Measurement | None) -> float:
         if m is None or not (math.isfinite(m.y) and math.isfinite(m.y_dot)):
