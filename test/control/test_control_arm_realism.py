@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from regrasp_testing.measurements import meas
+from regrasp_testing.measurements import meas, place_in
 
 from regrasp_bringup.model_runner import run_regrasp
 from regrasp_common.arm_profiles import ArmResponse, profile
@@ -86,6 +86,7 @@ def test_a_bar_sliding_towards_its_top_end_in_flight_is_caught_before_it_leaves(
         c.step(meas(0.0, y=0.03))  # the toss starts
         run = c._run
         run.t_release = 0.0  # released: in flight, the catch not armed (the bar never rose)
+        place_in(c, 0.0, Phase.FREE_FLIGHT)
         m = meas(0.1, y=0.012, y_dot=-0.3)
         caught = Flight.catch_check(c, run, m)
         if top_end:
@@ -99,6 +100,7 @@ def test_a_bar_sliding_towards_its_top_end_in_flight_is_caught_before_it_leaves(
     c.start(0.2)
     c.step(meas(0.0, y=0.2))
     c._run.t_release = 0.0
+    place_in(c, 0.0, Phase.FREE_FLIGHT)
     assert Flight.catch_check(c, c._run, meas(0.1, y=0.15, y_dot=-0.3)) is None
 
 

@@ -8,7 +8,7 @@ import types
 from pathlib import Path
 
 import pytest
-from regrasp_testing.measurements import meas
+from regrasp_testing.measurements import meas, place_in
 
 from regrasp_common.config import load_config
 from regrasp_common.variants import PRESETS, replace_options
@@ -49,7 +49,7 @@ def _held(options, y_filter):
     c.start(GOAL)
     c.step(_camera(0.05, 0.3))  # a goal below the bar: the slide, no toss
     assert c.phase == Phase.SLIDE
-    c.go(0.1, Phase.HOLD, "clamped (test)")
+    place_in(c, 0.1, Phase.HOLD, "clamped (test)")
     c._run.filter.start(0.1, y_filter, 0.0, y_sigma=1e-4)  # the slide model's confident guess
     return c
 
@@ -103,7 +103,7 @@ def _stepping(y_above):
     run = c._run
     run.stepping = True
     run.filter.start(0.09, GOAL + y_above, 0.0)  # as the hold leaves it
-    c.go(0.1, Phase.SLIDE, "held short (test)")
+    place_in(c, 0.1, Phase.SLIDE, "held short (test)")
     return c, run
 
 
@@ -130,7 +130,7 @@ def test_a_resumed_slide_is_a_free_fall_pulse_timed_from_the_distance():
     off.step(_camera(0.05, 0.3))
     off._run.stepping = True
     off._run.filter.start(0.09, GOAL + d, 0.0)
-    off.go(0.1, Phase.SLIDE, "held short (test)")
+    place_in(off, 0.1, Phase.SLIDE, "held short (test)")
     cmd = off.step(_camera(0.1, GOAL + d))
     assert off.phase != Phase.SLIDE or cmd.normal_force != pytest.approx(P.f_min / P.nu)
 
@@ -189,7 +189,7 @@ def _released(options, delay_s):
     run = c._run
     run.arm.delay_steps = int(round(delay_s / P.control_period))
     run.t_release, run.separated = 0.05, True
-    c.go(0.05, Phase.RELEASE_BRAKE, "released (test)")
+    place_in(c, 0.05, Phase.RELEASE_BRAKE, "released (test)")
     return c, run
 
 
@@ -224,7 +224,7 @@ def test_the_filter_lets_the_released_bar_go_after_the_jaws_delay(jaw_delay):
     run = c._run
     run.arm.delay_steps = 0
     run.t_release, run.separated = 0.05, True
-    c.go(0.05, Phase.RELEASE_BRAKE, "released (test)")
+    place_in(c, 0.05, Phase.RELEASE_BRAKE, "released (test)")
     speeds = {}
     t = 0.05
     while t < 0.05 + jaw_delay + 0.006:

@@ -17,3 +17,12 @@ def meas(t, y=0.05, y_dot=0.0, stamp=None, valid=True, v_w=0.0) -> Measurement:
         object_stamp=t if stamp is None else stamp,
         object_valid=valid,
     )
+
+
+def place_in(controller, t: float, phase, reason: str = "placed (test)") -> None:
+    """Put a RegraspController in `phase` from time t on, as a test's starting point, without a
+    transition: the state machine's own transitions must be in its table (core/transitions.py),
+    a test's set-up need not be."""
+    controller._phase = phase
+    controller._phase_since = t
+    controller._reason = reason

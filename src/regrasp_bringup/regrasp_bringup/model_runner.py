@@ -145,6 +145,8 @@ class RunResult:
     reason: str = ""
     phases: list[dict] = field(default_factory=list)
     transitions: list[dict] = field(default_factory=list)
+    # transitions the controller's table refused (core/transitions.py): a bug, each an ABORT
+    undeclared: list[dict] = field(default_factory=list)
     min_normal_force: float = math.inf
     friction_max_positive_work: float = 0.0
     friction_work: float = 0.0
@@ -384,6 +386,10 @@ def run_regrasp(
     trs = ctl.transitions
     res.transitions = [
         {"t": tr.t, "from": tr.source.name, "to": tr.target.name, "reason": tr.reason} for tr in trs
+    ]
+    res.undeclared = [
+        {"t": tr.t, "from": tr.source.name, "to": tr.target.name, "reason": tr.reason}
+        for tr in ctl.undeclared
     ]
     phases = [("IDLE", 0.0)] + [(tr.target.name, tr.t) for tr in trs]
     res.phases = [

@@ -33,6 +33,7 @@ from regrasp_common.variants import (
 )
 from regrasp_control.core import clqr as clqr_mod
 from regrasp_control.core import fast_phases
+from regrasp_control.core import transitions as transition_table
 from regrasp_control.core.arm_observer import ArmObserver
 from regrasp_control.core.controller_params import ControllerParams, fast_settings, jaw_force_limit
 from regrasp_control.core.energy import (
@@ -136,6 +137,8 @@ class RegraspController:
             raise ValueError(f"controller.mode = {params.mode!r} is not one of paper, fast")
         self.time_limit: TimeLimit | None = None  # of the regrasp started last
         self.transitions: list[Transition] = []
+        # transitions the table (core/transitions.py) refused: a bug; each ended in ABORT
+        self.undeclared: list[Transition] = []
         self.reset()
 
     # ---- public state ----------------------------------------------------------------------------
@@ -825,6 +828,8 @@ class RegraspController:
             if veto:
                 return self.abort_now(m, veto)
         self.go(m.t, target, reason)
+        if self._phase != target:  # refused by the table: the safe hold
+            return self.terminal_hold(m)
         if self._run is None:
             raise RuntimeError(f"no regrasp to enter {target.name} in")
         return self.phases[target].command(self, self._run, m)
@@ -845,7 +850,23 @@ class RegraspController:
         return self.phases[Phase.SLIDE].command(self, run, m)
 
     def go(self, t: float, target: Phase, reason: str) -> None:
-        self.transitions.append(Transition(t=t, source=self._phase, target=target, reason=reason))
+        """Switch to `target` if the table (core/transitions.py) holds the transition; else
+        record it in `undeclared` and end the regrasp in ABORT (the safe hold) instead."""
+        source = self._phase
+        last = self.transitions[-1] if self.transitions else None
+        same_period = last is not None and last.t == t and last.target == source
+        if not transition_table.allowed(source, target, same_period):
+            self.undeclared.append(Transition(t=t, source=source, target=target, reason=reason))
+            if target != Phase.ABORT:
+                when = " in the period it was entered" if same_period else ""
+                self.finish(
+                    t,
+                    Phase.ABORT,
+                    f"undeclared transition {source.name} -> {target.name}{when} ({reason}): "
+                    "not in the controller's table, a controller bug; the bar stays clamped",
+                )
+                return
+        self.transitions.append(Transition(t=t, source=source, target=target, reason=reason))
         self._phase = target
         self._phase_since = t
         self._reason = reason
