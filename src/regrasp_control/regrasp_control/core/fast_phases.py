@@ -273,7 +273,7 @@ def begin(ctl, run, m, limit: TimeLimit):
         )
     run.y_catch = y_catch
     fr.stage, fr.t_stage = "push", m.t
-    ctl._go(
+    ctl.go(
         m.t,
         Phase.IMPULSE,
         f"fast toss from y_o = {m.y:.4f} m to y_c = {y_catch:.4f} m (lambda = "
@@ -304,9 +304,9 @@ def push(ctl, run, m):
         if accel < -G - RELEASE_DECEL_MARGIN:
             veto = ctl.flight_vetoed()  # the bus-health gate (RegraspController.set_flight_veto)
             if veto:
-                ctl._finish(m.t, Phase.ABORT, veto)
+                ctl.finish(m.t, Phase.ABORT, veto)
                 return ctl.safe_hold_command(m)
-            ctl._go(
+            ctl.go(
                 m.t,
                 Phase.RELEASE_BRAKE,
                 f"fast: release at y_w_dot = {m.gripper_velocity:.4f} m/s (plan "
@@ -315,11 +315,11 @@ def push(ctl, run, m):
             fr.t_stage = m.t
             return rise(ctl, run, m)
         if m.t - fr.t_stage > 10.0 * s.arm_lag + 20.0 * ctl.p.control_period + s.ramp_time(2 * A):
-            ctl._finish(m.t, Phase.ABORT, "fast: the arm does not decelerate after the push")
+            ctl.finish(m.t, Phase.ABORT, "fast: the arm does not decelerate after the push")
             return ctl.safe_hold_command(m)
         return _clamped(ctl, run, m, -A)
     if m.t - run.t_start > ctl.p.max_toss_time:
-        ctl._finish(m.t, Phase.ABORT, "fast: the push did not reach the release speed in time")
+        ctl.finish(m.t, Phase.ABORT, "fast: the push did not reach the release speed in time")
         return ctl.safe_hold_command(m)
     return _clamped(ctl, run, m, A)
 
@@ -344,7 +344,7 @@ def rise(ctl, run, m):
     if caught is not None:
         return caught
     if switch:
-        ctl._go(
+        ctl.go(
             m.t,
             Phase.FREE_FLIGHT,
             f"fast: guidance to y_c = {run.y_catch:.4f} m from y = {m.y:.4f} m, "
@@ -403,7 +403,7 @@ def _catch_check(ctl, run, m):
         reason = "fast: no apex in energy.max_duration: catch now"
     if not reason:
         return None
-    ctl._go(m.t, Phase.CATCH, f"{reason} at y = {m.y:.4f} m: clamp")
+    ctl.go(m.t, Phase.CATCH, f"{reason} at y = {m.y:.4f} m: clamp")
     fr.t_stage = fr.t_clamp = m.t
     fr.clamp_speed = abs(m.y_dot)
     fr.notes.append(f"catch at y = {m.y:.5f}, y_dot = {m.y_dot:.4f}")
@@ -452,11 +452,11 @@ def start_slide(ctl, run, m, why: str):
     error = m.y - run.y_goal
     tol = accept_bound(ctl, run)
     if -ctl.p.goal_tolerance <= error <= tol:
-        ctl._go(m.t, Phase.HOLD, f"{why}; error {error * 1e3:+.2f} mm: firm hold")
+        ctl.go(m.t, Phase.HOLD, f"{why}; error {error * 1e3:+.2f} mm: firm hold")
         fr.t_stage = m.t
         return hold(ctl, run, m)
     if error < 0.0:
-        ctl._finish(
+        ctl.finish(
             m.t,
             Phase.ABORT,
             f"{why}: below the goal by {-error * 1e3:.2f} mm, the slide cannot raise the bar",
@@ -466,7 +466,7 @@ def start_slide(ctl, run, m, why: str):
     fr.slide = plan_slide(fr.settings, error, p.nu * fr.settings.brake_force / p.mass)
     fr.slides += 1
     fr.stage, fr.t_stage = "slide_push", m.t
-    ctl._go(
+    ctl.go(
         m.t,
         Phase.SLIDE,
         f"{why}; fast slide of {error * 1e3:.2f} mm: jaws open, gripper to "
@@ -482,7 +482,7 @@ def slide(ctl, run, m):
 
     fr, s, p = run.fast, run.fast.settings, ctl.p
     if fr.approach:
-        return ctl._slide(run, m)
+        return ctl.phases[Phase.SLIDE].command(ctl, run, m)
     A, dt = s.accel_limit, p.control_period
     v = max(-m.y_dot, 0.0)  # the bar's speed down the jaws
     remaining = m.y - (run.y_goal + STOP_AIM)
@@ -491,7 +491,7 @@ def slide(ctl, run, m):
     decel = _brake_decel_low(ctl, fr, max(fr.accel_meas, 0.0) if s.arm_lag > 0.0 else 0.0)
     vb = s.brake_speed
     if remaining <= brake_distance(m.y_dot, decel, lead) + v * dt:
-        ctl._go(
+        ctl.go(
             m.t,
             Phase.HOLD,
             f"fast: brake at the friction limit at y = {m.y:.4f} m, y_dot = {m.y_dot:.3f} m/s",
@@ -500,7 +500,7 @@ def slide(ctl, run, m):
         fr.clamp_speed = v
         return hold(ctl, run, m)
     if m.t - fr.t_stage > p.slide_timeout:
-        ctl._finish(m.t, Phase.ABORT, "fast: the slide did not reach the goal in time")
+        ctl.finish(m.t, Phase.ABORT, "fast: the slide did not reach the goal in time")
         return ctl.safe_hold_command(m)
     if fr.stage == "slide_push":
         # the state after the arm's lag and half the ramp to -A, still pushing: relative
@@ -544,8 +544,8 @@ def hold(ctl, run, m):
     # the arm keeps still while the jaws stop the bar (its braking would ease their deceleration)
     a = 0.0 if m.t - fr.t_clamp < stop else _brake(ctl, m.gripper_velocity, HOLD_SETTLE_LAGS)
     error = m.y - run.y_goal
-    if fr.hold_since != ctl._phase_since:
-        fr.hold_since, fr.samples_at_hold = ctl._phase_since, fr.samples
+    if fr.hold_since != ctl.phase_since:
+        fr.hold_since, fr.samples_at_hold = ctl.phase_since, fr.samples
     # below the goal, done, or (after a fast stop) the final approach
     bounds = (-p.goal_tolerance, p.goal_tolerance)
     if fr.approach:
@@ -553,14 +553,14 @@ def hold(ctl, run, m):
     else:
         frames = settled_frames(run)
     settled = (
-        ctl._phase_since <= m.t - s.hold_time + 1e-9
+        ctl.phase_since <= m.t - s.hold_time + 1e-9
         and abs(m.gripper_velocity) <= GRIPPER_REST_SPEED
         and abs(ctl.last_accel) <= s.jerk_limit * p.control_period  # the arm may stop at once
         and confirmed(run, error, bounds, frames)
     )
     if settled:
         if error < -p.goal_tolerance:
-            ctl._finish(
+            ctl.finish(
                 m.t,
                 Phase.ABORT,
                 f"fast: stopped below the goal at y = {m.y:.4f} m (error {error * 1e3:+.2f} mm)",
@@ -571,15 +571,15 @@ def hold(ctl, run, m):
             return start_slide(ctl, run, m, f"fast: stopped {error * 1e3:.2f} mm above the goal")
         if error > accept_bound(ctl, run) and not fr.approach:
             fr.approach = True
-            ctl._go(
+            ctl.go(
                 m.t,
                 Phase.SLIDE,
                 f"fast: stopped {error * 1e3:.2f} mm above the goal: cLQR final approach",
             )
             fr.t_stage = m.t
-            return ctl._slide(run, m)
+            return ctl.phases[Phase.SLIDE].command(ctl, run, m)
         if abs(error) <= p.goal_tolerance:
-            ctl._finish(
+            ctl.finish(
                 m.t, Phase.DONE, f"regrasp done at y = {m.y:.4f} m, error {error * 1e3:+.2f} mm"
             )
             return ctl.safe_hold_command(m)
@@ -602,12 +602,12 @@ def _open_loop_step(handler):
 
 
 HANDLERS = {
-    "IMPULSE": _open_loop_step(push),
-    "RELEASE_BRAKE": _open_loop_step(rise),
-    "FREE_FLIGHT": _open_loop_step(guide),
-    "CATCH": catch,
-    "SLIDE": slide,
-    "HOLD": hold,
+    Phase.IMPULSE: _open_loop_step(push),
+    Phase.RELEASE_BRAKE: _open_loop_step(rise),
+    Phase.FREE_FLIGHT: _open_loop_step(guide),
+    Phase.CATCH: catch,
+    Phase.SLIDE: slide,
+    Phase.HOLD: hold,
 }
 
 __all__ = ["HANDLERS", "FastRun", "begin", "measure_arm", "remember_input", "revise_filter_input"]

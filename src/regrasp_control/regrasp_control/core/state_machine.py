@@ -425,7 +425,7 @@ class RegraspController:
             )
         phase = self._phase
         if run.fast is not None:  # controller.mode fast: its own phase handlers (core.fast_phases)
-            fast_handler = fast_phases.HANDLERS[phase.name]
+            fast_handler = fast_phases.HANDLERS[phase]
             fast_phases.measure_arm(run, m)
 
             def handler(run: Run, m: Measurement) -> Command:
@@ -802,6 +802,11 @@ class RegraspController:
         )
 
     # ---- switching between the phases ------------------------------------------------------------
+    @property
+    def phase_since(self) -> float:
+        """When the current phase was entered (the controller's clock), s."""
+        return self._phase_since
+
     def time_in_phase(self, m: Measurement) -> float:
         return m.t - self._phase_since
 
@@ -838,16 +843,6 @@ class RegraspController:
         """End the regrasp in ABORT now: the safe hold."""
         self.finish(m.t, Phase.ABORT, reason)
         return self.terminal_hold(m)
-
-    # the names the fast mode's handlers (core.fast_phases) call
-    def _go(self, t: float, target: Phase, reason: str) -> None:
-        self.go(t, target, reason)
-
-    def _finish(self, t: float, target: Phase, reason: str) -> None:
-        self.finish(t, target, reason)
-
-    def _slide(self, run: Run, m: Measurement) -> Command:
-        return self.phases[Phase.SLIDE].command(self, run, m)
 
     def go(self, t: float, target: Phase, reason: str) -> None:
         """Switch to `target` if the table (core/transitions.py) holds the transition; else
