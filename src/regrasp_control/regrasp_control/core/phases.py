@@ -426,36 +426,7 @@ class Flight(PhaseController):
         if new_sample and rec is not None and not m.y <= rec.y_apex:
             rec.y_apex = m.y
         if new_sample:
-            if m.y_dot > p.catch_arm_velocity:
-                run.catch_armed = True
-            if run.catch_armed:
-                if ctl.options.one_sided_catch and m.y_dot <= p.epsilon:
-                    reason = f"apex: y_dot = {m.y_dot:.4f} m/s <= epsilon at y = {m.y:.4f} m"
-                elif not ctl.options.one_sided_catch and abs(m.y_dot) <= p.epsilon:
-                    reason = f"|y_dot| = {abs(m.y_dot):.4f} m/s <= epsilon at y = {m.y:.4f} m"
-            # (checked once a camera frame: one frame period of rise more)
-            ahead = (
-                ctl.clamp_stop_distance(-m.y_dot) + max(m.y_dot, 0.0) * p.object_period
-                if ctl.options.retoss
-                else 0.0
-            )
-            # jaws faster than gripper.jaw_delay would have let the bar go earlier than the filter
-            # has it: the end rules allow for it until a frame exposed after the delay is in
-            slack = run.release_slack(m.t, m.object_stamp, p.jaw_delay, p.object_period)
-            ahead += max(run.release_dv, 0.0) * slack
-            if not reason and m.y + ahead >= p.length - p.end_margin:
-                # the clamp stops a rising bar within clamp_stop_distance: catch it before its end
-                reason = f"bar near its bottom end in the jaws (y = {m.y:.4f} m): catch now"
-            if not reason and ctl.options.catch_at_top_end:
-                # a bar sliding down in the open jaws (a release the arm ran on from, a toss that
-                # did not rise) leaves them at its top end: clamp before it does
-                # (the stop at the nominal friction, twice: the jaws close late and the bar may be
-                # lighter on friction than the file says; one camera frame more of fall)
-                v = max(-m.y_dot, 0.0)
-                down = 2.0 * ctl.clamp_stop_distance(m.y_dot) + v * p.object_period
-                down += max(-run.release_dv, 0.0) * slack
-                if m.y - down <= p.end_margin:
-                    reason = f"bar near its top end in the jaws (y = {m.y:.4f} m): catch now"
+            reason = Flight.apex_reason(ctl, run, m) or Flight.bar_end_reason(ctl, run, m)
         if not reason and m.t - run.t_release > p.max_flight_time:
             reason = f"no apex within catch.max_flight_time {p.max_flight_time} s: catch now"
         if not reason:
@@ -463,6 +434,52 @@ class Flight(PhaseController):
         if rec is not None:
             rec.t_catch, rec.y_catch = m.t, m.y
         return ctl.enter(m, Phase.CATCH, reason)
+
+    @staticmethod
+    def apex_reason(ctl: Switcher, run: Run, m: Measurement) -> str:
+        """A new sample at the apex, once the catch is armed (the bar rose faster than
+        catch.arm_velocity): why to catch, or ''."""
+        p = ctl.p
+        if m.y_dot > p.catch_arm_velocity:
+            run.catch_armed = True
+        if not run.catch_armed:
+            return ""
+        if ctl.options.one_sided_catch:
+            if m.y_dot <= p.epsilon:
+                return f"apex: y_dot = {m.y_dot:.4f} m/s <= epsilon at y = {m.y:.4f} m"
+            return ""
+        if abs(m.y_dot) <= p.epsilon:
+            return f"|y_dot| = {abs(m.y_dot):.4f} m/s <= epsilon at y = {m.y:.4f} m"
+        return ""
+
+    @staticmethod
+    def bar_end_reason(ctl: Switcher, run: Run, m: Measurement) -> str:
+        """A bar about to reach an end of the jaws' grip before the clamp could stop it (checked
+        once a camera frame: one frame period of motion more): why to catch now, or ''."""
+        p = ctl.p
+        ahead = (
+            ctl.clamp_stop_distance(-m.y_dot) + max(m.y_dot, 0.0) * p.object_period
+            if ctl.options.retoss
+            else 0.0
+        )
+        # jaws faster than gripper.jaw_delay would have let the bar go earlier than the filter
+        # has it: the end rules allow for it until a frame exposed after the delay is in
+        slack = run.release_slack(m.t, m.object_stamp, p.jaw_delay, p.object_period)
+        ahead += max(run.release_dv, 0.0) * slack
+        if m.y + ahead >= p.length - p.end_margin:
+            # the clamp stops a rising bar within clamp_stop_distance: catch it before its end
+            return f"bar near its bottom end in the jaws (y = {m.y:.4f} m): catch now"
+        if ctl.options.catch_at_top_end:
+            # a bar sliding down in the open jaws (a release the arm ran on from, a toss that
+            # did not rise) leaves them at its top end: clamp before it does
+            # (the stop at the nominal friction, twice: the jaws close late and the bar may be
+            # lighter on friction than the file says; one camera frame more of fall)
+            v = max(-m.y_dot, 0.0)
+            down = 2.0 * ctl.clamp_stop_distance(m.y_dot) + v * p.object_period
+            down += max(-run.release_dv, 0.0) * slack
+            if m.y - down <= p.end_margin:
+                return f"bar near its top end in the jaws (y = {m.y:.4f} m): catch now"
+        return ""
 
 
 class Catch(PhaseController):
@@ -503,28 +520,14 @@ class Slide(PhaseController):
             return ctl.abort_now(
                 m, f"bar about to leave the jaws: y = {m.y:.4f} m outside [{lo:.4f}, {hi:.4f}] m"
             )
-        nu_m = ctl.nu_m_trusted()
-        lqr = run.lqr()
-        if nu_m is not None and abs(lqr.nu - nu_m * p.mass) > 1e-12:
-            # the slide's friction model from the estimate: f_N = f / (nu/m m_nominal) gives the
-            # acceleration the cLQR asks for whatever the true mass (its rest point is y_d again)
-            nu_eff = nu_m * p.mass
-            run.clqr = dataclasses.replace(lqr, nu=nu_eff, mu=max(nu_eff, p.mu * nu_eff / p.nu))
+        self.adopt_estimate(ctl, run)
         y, y_dot = m.y, m.y_dot
         if opts.predict_latency and run.filter is None:  # the filter predicts to m.t itself
             y += y_dot * max(0.0, m.t - m.object_stamp)
-        margin = 0.0
-        if opts.latency_margin:
-            margin = CLAMP_LATENCY_SHARE * max(-y_dot, 0.0) * max(m.t - m.object_stamp, 0.0)
-        aim = run.y_goal - run.clamp_correction
-        if opts.stepped_approach:
-            # short above y_d the pulses finish, past it only a re-toss can: the clamp comes early
-            # by what the prediction over the sample's age may be off, within a bound
-            age = max(m.t - m.object_stamp, 0.0)
-            aim += min(STEPPED_AIM_ABOVE * p.goal_tolerance, max(-y_dot, 0.0) * age)
-            if run.fast is None:  # the fast mode's one final approach has no pulses after it
-                aim += SLIDE_AIM_ABOVE * p.goal_tolerance
-        if opts.goal_clamp and y - ctl.clamp_stop_distance(y_dot) - margin <= aim:
+        margin = self.latency_margin(ctl, m, y_dot)
+        if opts.goal_clamp and y - ctl.clamp_stop_distance(y_dot) - margin <= self.clamp_aim(
+            ctl, run, m, y_dot
+        ):
             # The semi-active joint cannot lift the bar back: clamp before it passes below y_d
             # (the cLQR's rest point is off y_d by (g/k1) dm under a mass error).
             return ctl.enter(
@@ -549,6 +552,41 @@ class Slide(PhaseController):
             if done:
                 return done
         return ctl.command(m, a, f_n, f, clipped=clipped)
+
+    @staticmethod
+    def adopt_estimate(ctl: Switcher, run: Run) -> None:
+        """The slide's friction model from the nu/m estimate once it is trusted: f_N = f / (nu/m
+        m_nominal) gives the acceleration the cLQR asks for whatever the true mass (its rest
+        point is y_d again)."""
+        p = ctl.p
+        nu_m = ctl.nu_m_trusted()
+        lqr = run.lqr()
+        if nu_m is not None and abs(lqr.nu - nu_m * p.mass) > 1e-12:
+            nu_eff = nu_m * p.mass
+            run.clqr = dataclasses.replace(lqr, nu=nu_eff, mu=max(nu_eff, p.mu * nu_eff / p.nu))
+
+    @staticmethod
+    def latency_margin(ctl: Switcher, m: Measurement, y_dot: float) -> float:
+        """latency_margin: the goal clamp comes early by a share of |y_dot| times the newest
+        sample's age (what the prediction over it may be off), m."""
+        if not ctl.options.latency_margin:
+            return 0.0
+        return CLAMP_LATENCY_SHARE * max(-y_dot, 0.0) * max(m.t - m.object_stamp, 0.0)
+
+    @staticmethod
+    def clamp_aim(ctl: Switcher, run: Run, m: Measurement, y_dot: float) -> float:
+        """Where the goal clamp aims the bar's stop: y_d less the learned correction, plus, with
+        the pulses that finish from above, the prediction's possible error and an aim above, m."""
+        p, opts = ctl.p, ctl.options
+        aim = run.y_goal - run.clamp_correction
+        if opts.stepped_approach:
+            # short above y_d the pulses finish, past it only a re-toss can: the clamp comes early
+            # by what the prediction over the sample's age may be off, within a bound
+            age = max(m.t - m.object_stamp, 0.0)
+            aim += min(STEPPED_AIM_ABOVE * p.goal_tolerance, max(-y_dot, 0.0) * age)
+            if run.fast is None:  # the fast mode's one final approach has no pulses after it
+                aim += SLIDE_AIM_ABOVE * p.goal_tolerance
+        return aim
 
     @staticmethod
     def pulse(ctl: Switcher, run: Run, m: Measurement) -> Command:
@@ -582,16 +620,7 @@ class Slide(PhaseController):
         """At rest in the band (supervision.hold_tolerance), or at rest for settle_time near the
         goal: hold. At rest below the goal, or no settling within slide_timeout: abort."""
         p = ctl.p
-        if run.filter is not None:
-            # At rest: the filtered y has not drifted more than rest_speed * settle_time since
-            # rest_since (its instantaneous y_dot is too noisy for a threshold near epsilon).
-            if math.isnan(run.rest_since) or abs(m.y - run.rest_y) > p.rest_speed * p.settle_time:
-                run.rest_since, run.rest_y = m.t, m.y
-        elif abs(m.y_dot) <= p.rest_speed:
-            if math.isnan(run.rest_since):
-                run.rest_since = m.t
-        else:
-            run.rest_since = math.nan
+        Slide.track_rest(ctl, run, m)
         error = m.y - run.y_goal
         at_rest = not math.isnan(run.rest_since)
         if at_rest and abs(error) <= p.hold_tolerance and abs(m.y_dot) <= p.rest_speed:
@@ -602,26 +631,9 @@ class Slide(PhaseController):
                 f"supervision.hold_tolerance: firm static hold",
             )
         if at_rest and m.t - run.rest_since >= p.settle_time - TIME_SLACK:
-            if abs(error) <= accept_tolerance(p, ctl.options):
-                return ctl.enter(
-                    m,
-                    Phase.HOLD,
-                    f"at rest for {p.settle_time} s at y = {m.y:.4f} m, error "
-                    f"{error * 1e3:+.2f} mm: firm static hold",
-                )
-            if error < 0.0:  # below the goal: the semi-active joint cannot lift the bar back
-                redo = ctl.retoss(
-                    run,
-                    m,
-                    f"came to rest below the goal at y = {m.y:.4f} m (error {error * 1e3:+.2f} mm)",
-                )
-                if redo is not None:
-                    return redo
-                return ctl.abort_now(
-                    m,
-                    f"came to rest below the goal at y = {m.y:.4f} m (error "
-                    f"{error * 1e3:+.2f} mm): the slide cannot raise the bar",
-                )
+            settled = Slide.settled(ctl, run, m, error)
+            if settled is not None:
+                return settled
         if ctl.time_in_phase(m) > p.slide_timeout:
             return ctl.abort_now(
                 m,
@@ -629,6 +641,47 @@ class Slide(PhaseController):
                 f"{p.slide_timeout} s (y = {m.y:.4f} m)",
             )
         return None
+
+    @staticmethod
+    def track_rest(ctl: Switcher, run: Run, m: Measurement) -> None:
+        """Since when the bar is at rest (run.rest_since; nan: moving). With the filter: its y
+        has not drifted more than rest_speed * settle_time since then (its instantaneous y_dot is
+        too noisy for a threshold near epsilon); without: |y_dot| <= rest_speed."""
+        p = ctl.p
+        if run.filter is not None:
+            if math.isnan(run.rest_since) or abs(m.y - run.rest_y) > p.rest_speed * p.settle_time:
+                run.rest_since, run.rest_y = m.t, m.y
+        elif abs(m.y_dot) <= p.rest_speed:
+            if math.isnan(run.rest_since):
+                run.rest_since = m.t
+        else:
+            run.rest_since = math.nan
+
+    @staticmethod
+    def settled(ctl: Switcher, run: Run, m: Measurement, error: float) -> Command | None:
+        """At rest for supervision.settle_time: hold near the goal; below it re-toss or abort
+        (the semi-active joint cannot lift the bar back); above it, None (the slide goes on)."""
+        if abs(error) <= accept_tolerance(ctl.p, ctl.options):
+            return ctl.enter(
+                m,
+                Phase.HOLD,
+                f"at rest for {ctl.p.settle_time} s at y = {m.y:.4f} m, error "
+                f"{error * 1e3:+.2f} mm: firm static hold",
+            )
+        if error >= 0.0:
+            return None
+        redo = ctl.retoss(
+            run,
+            m,
+            f"came to rest below the goal at y = {m.y:.4f} m (error {error * 1e3:+.2f} mm)",
+        )
+        if redo is not None:
+            return redo
+        return ctl.abort_now(
+            m,
+            f"came to rest below the goal at y = {m.y:.4f} m (error "
+            f"{error * 1e3:+.2f} mm): the slide cannot raise the bar",
+        )
 
 
 class Hold(PhaseController):
@@ -659,45 +712,55 @@ class Hold(PhaseController):
         # stopped short above the goal is not a fault when the slide may resume from there
         short = ctl.options.resume_slide and run.resumes < MAX_RESUMES and error > 0.0
         if abs(error) > p.goal_tolerance and not short:
-            if error < 0.0:
-                if not after_pulse:
-                    learn_clamp(ctl, run, error)
-                redo = ctl.retoss(
-                    run, m, f"bar moved during the hold to y = {m.y:.4f} m, below the goal"
-                )
-                if redo is not None:
-                    return redo
-            return ctl.abort_now(
-                m, f"bar moved during the hold to y = {m.y:.4f} m (error {error * 1e3:+.2f} mm)"
-            )
+            return self.moved(ctl, run, m, error, after_pulse)
         if ctl.time_in_phase(m) >= p.hold_time - TIME_SLACK:
-            if (
-                ctl.options.resume_slide
-                and error > RESUME_FRACTION * p.goal_tolerance
-                and run.resumes < MAX_RESUMES
-                and (run.clamped_at_rest or measured)
-            ):
-                # stopped short of the goal (an early clamp): the slide goes on from here
-                if not after_pulse:
-                    learn_clamp(ctl, run, error)
-                run.resumes += 1
-                run.stepping = True
-                run.rest_since = math.nan
-                run.integral = 0.0
-                return ctl.enter(
-                    m, Phase.SLIDE, f"held {error * 1e3:+.2f} mm above the goal: slide on"
-                )
-            if abs(error) > p.goal_tolerance:  # short above it, and the slide cannot go on
-                return ctl.abort_now(
-                    m,
-                    f"held at y = {m.y:.4f} m, {error * 1e3:+.2f} mm off the goal, beyond "
-                    f"supervision.goal_tolerance (slides resumed: {run.resumes})",
-                )
-            ctl.finish(
-                m.t, Phase.DONE, f"regrasp done at y = {m.y:.4f} m, error {error * 1e3:+.2f} mm"
-            )
-            return ctl.safe_hold_command(m)
+            return self.held(ctl, run, m, error, after_pulse)
         return ctl.safe_hold_command(m, floor=self._floor(ctl))
+
+    @staticmethod
+    def moved(ctl: Switcher, run: Run, m: Measurement, error: float, after_pulse: bool) -> Command:
+        """The bar moved off the goal during the hold: below it a re-toss (learning the clamp's
+        bias unless a pulse put it there), else the safe hold."""
+        if error < 0.0:
+            if not after_pulse:
+                learn_clamp(ctl, run, error)
+            redo = ctl.retoss(
+                run, m, f"bar moved during the hold to y = {m.y:.4f} m, below the goal"
+            )
+            if redo is not None:
+                return redo
+        return ctl.abort_now(
+            m, f"bar moved during the hold to y = {m.y:.4f} m (error {error * 1e3:+.2f} mm)"
+        )
+
+    @staticmethod
+    def held(ctl: Switcher, run: Run, m: Measurement, error: float, after_pulse: bool) -> Command:
+        """supervision.hold_time held: short above the goal the slide resumes (resume_slide),
+        beyond the goal tolerance the safe hold, else DONE."""
+        p = ctl.p
+        measured = ctl.options.measured_hold
+        if (
+            ctl.options.resume_slide
+            and error > RESUME_FRACTION * p.goal_tolerance
+            and run.resumes < MAX_RESUMES
+            and (run.clamped_at_rest or measured)
+        ):
+            # stopped short of the goal (an early clamp): the slide goes on from here
+            if not after_pulse:
+                learn_clamp(ctl, run, error)
+            run.resumes += 1
+            run.stepping = True
+            run.rest_since = math.nan
+            run.integral = 0.0
+            return ctl.enter(m, Phase.SLIDE, f"held {error * 1e3:+.2f} mm above the goal: slide on")
+        if abs(error) > p.goal_tolerance:  # short above it, and the slide cannot go on
+            return ctl.abort_now(
+                m,
+                f"held at y = {m.y:.4f} m, {error * 1e3:+.2f} mm off the goal, beyond "
+                f"supervision.goal_tolerance (slides resumed: {run.resumes})",
+            )
+        ctl.finish(m.t, Phase.DONE, f"regrasp done at y = {m.y:.4f} m, error {error * 1e3:+.2f} mm")
+        return ctl.safe_hold_command(m)
 
     @staticmethod
     def _floor(ctl: Switcher) -> float:

@@ -23,6 +23,7 @@ from __future__ import annotations
 import collections
 import dataclasses
 import math
+from collections.abc import Callable
 
 from regrasp_common.goal import goal_refusal
 from regrasp_common.variants import (
@@ -407,34 +408,13 @@ class RegraspController:
 
     def _dispatch(self, m: Measurement) -> Command:
         """The command of this period from the phase (or the start, the abort, the safe hold)."""
-        if self._abort_request is not None and self._phase not in TERMINAL:
-            self.finish(m.t, Phase.ABORT, self._abort_request)
-        if self._phase in TERMINAL:
-            return self.terminal_hold(m)
-        if self._pending is not None:
-            return self._begin(m)
-        if self._run is None:
-            return self.terminal_hold(m)  # IDLE: hold the bar, keep the arm at rest
+        shell = self._shell(m)
+        if shell is not None:
+            return shell
         run = self._run
-        stale = m.t - self._last_valid_stamp
-        if stale > self.p.tracking_timeout:
-            return self.abort_now(
-                m,
-                f"object state invalid or stale for {stale:.3f} s > "
-                f"supervision.tracking_timeout {self.p.tracking_timeout} s",
-            )
+        assert run is not None  # _shell answered every step without a regrasp
         phase = self._phase
-        if run.fast is not None:  # controller.mode fast: its own phase handlers (core.fast_phases)
-            fast_handler = fast_phases.HANDLERS[phase]
-            fast_phases.measure_arm(run, m)
-
-            def handler(run: Run, m: Measurement) -> Command:
-                return fast_handler(self, run, m)
-        else:
-
-            def handler(run: Run, m: Measurement) -> Command:
-                return self.phases[phase].command(self, run, m)
-
+        handler = self._handler(run, m, phase)
         if m.object_valid and math.isfinite(m.y) and m.object_stamp > run.sample[0]:
             run.sample = (m.object_stamp, m.y)
         if run.filter is None:
@@ -452,6 +432,39 @@ class RegraspController:
         if run.fast is not None:
             fast_phases.remember_input(self, run, m, cmd, y_dot_f)
         return cmd
+
+    def _shell(self, m: Measurement) -> Command | None:
+        """The steps no phase commands: an abort asked for, a terminal phase or IDLE (the safe
+        hold), a goal to begin, an object state stale past supervision.tracking_timeout (ABORT);
+        None: the phase's controller commands."""
+        if self._abort_request is not None and self._phase not in TERMINAL:
+            self.finish(m.t, Phase.ABORT, self._abort_request)
+        if self._phase in TERMINAL:
+            return self.terminal_hold(m)
+        if self._pending is not None:
+            return self._begin(m)
+        if self._run is None:
+            return self.terminal_hold(m)  # IDLE: hold the bar, keep the arm at rest
+        stale = m.t - self._last_valid_stamp
+        if stale > self.p.tracking_timeout:
+            return self.abort_now(
+                m,
+                f"object state invalid or stale for {stale:.3f} s > "
+                f"supervision.tracking_timeout {self.p.tracking_timeout} s",
+            )
+        return None
+
+    def _handler(
+        self, run: Run, m: Measurement, phase: Phase
+    ) -> Callable[[Run, Measurement], Command]:
+        """The phase's controller: the mode's (core.phases) or the fast mode's (core.fast_phases,
+        which first measures the arm)."""
+        if run.fast is None:
+            controller = self.phases[phase]
+            return lambda run, m: controller.command(self, run, m)
+        fast_handler = fast_phases.HANDLERS[phase]
+        fast_phases.measure_arm(run, m)
+        return lambda run, m: fast_handler(self, run, m)
 
     # ---- online estimates (core/online_estimation.py) --------------------------------------------
     def _estimate(self, run: Run, m: Measurement, y_dot: float, phase: Phase, cmd: Command) -> None:
