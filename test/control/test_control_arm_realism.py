@@ -16,7 +16,9 @@ from regrasp_common.arm_profiles import ArmResponse, profile
 from regrasp_common.config import load_config
 from regrasp_common.variants import PRESETS, replace_options
 from regrasp_control.core.arm_observer import ArmObserver
-from regrasp_control.core.phases import MAX_CLAMP_CORRECTION, Flight, Run, learn_clamp
+from regrasp_control.core.flight_phases import Flight
+from regrasp_control.core.hold_phase import MAX_CLAMP_CORRECTION, learn_clamp
+from regrasp_control.core.phases import Run
 from regrasp_control.core.state_machine import (
     ControllerParams,
     Phase,

@@ -12,20 +12,11 @@ from regrasp_testing.measurements import meas, place_in
 
 from regrasp_common.config import load_config
 from regrasp_common.variants import PRESETS, replace_options
+from regrasp_control.core.flight_phases import SEPARATION_BAND, SEPARATION_DECEL, Flight
 from regrasp_control.core.friction import G
-from regrasp_control.core.phases import (
-    HOLD_SAMPLES,
-    HOLD_SETTLE,
-    PULSE_AIM_ABOVE,
-    SEPARATION_BAND,
-    SEPARATION_DECEL,
-    SLIDE_AIM_ABOVE,
-    STEPPED_AIM_ABOVE,
-    Flight,
-    Hold,
-    Run,
-    learn_pulse,
-)
+from regrasp_control.core.hold_phase import HOLD_SAMPLES, HOLD_SETTLE, Hold, learn_pulse
+from regrasp_control.core.phases import Run
+from regrasp_control.core.slide_phase import PULSE_AIM_ABOVE, SLIDE_AIM_ABOVE, STEPPED_AIM_ABOVE
 from regrasp_control.core.state_machine import (
     ControllerParams,
     Phase,

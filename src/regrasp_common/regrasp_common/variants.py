@@ -75,10 +75,10 @@ class ControllerOptions:
     # prediction (a false detection) is refused, unless the next ones say the same.
     reject_outliers: bool = True
     # The hold judges where the clamp left the bar on camera samples taken after the clamp (their
-    # median), not on the filter's guess over the camera's blind window (phases.Hold).
+    # median), not on the filter's guess over the camera's blind window (hold_phase.Hold).
     measured_hold: bool = True
     # A resumed slide is a free-fall pulse of the open jaws timed from the measured distance to
-    # y_d, its timing learned pulse by pulse (phases.Slide.pulse), instead of the cLQR again.
+    # y_d, its timing learned pulse by pulse (slide_phase.Slide.pulse), instead of the cLQR again.
     stepped_approach: bool = True
     # After the release the gripper brakes faster than g until it is nearly at rest (a brake
     # settled over a late arm's delay is slower than g, and the bar hardly leaves the jaws).

@@ -48,12 +48,14 @@ from regrasp_control.core.energy import (
 )
 from regrasp_control.core.estimator import AT_REST, NO_BIAS, OUTLIER_GATE, BarStateFilter
 from regrasp_control.core.fast_plan import FastSettings
+from regrasp_control.core.flight_phases import Catch, Flight
 from regrasp_control.core.friction import (
     G,
     clamp_force,
     friction_force,
     net_tangential_force,
 )
+from regrasp_control.core.hold_phase import Hold
 from regrasp_control.core.input_faults import gripper_input_fault, object_input_fault
 from regrasp_control.core.messages import (
     CLAMPED,
@@ -72,8 +74,10 @@ from regrasp_control.core.online_estimation import (
     SlideEstimator,
     SlipOnsetEstimator,
 )
-from regrasp_control.core.phases import GRIPPER_REST_SPEED, Run, accept_tolerance, phase_controllers
+from regrasp_control.core.phases import GRIPPER_REST_SPEED, PhaseController, Run, accept_tolerance
+from regrasp_control.core.slide_phase import Slide
 from regrasp_control.core.time_limit import TimeLimit
+from regrasp_control.core.toss_phases import EnergyPumping, Impulse
 from regrasp_control.core.toss_plan import (
     TossLimits,
     TossPlan,
@@ -99,6 +103,20 @@ MAX_LOOP_AGE = 0.5  # s: an older stamp is a clock jump, not a delay to brake fo
 # The terminal hold's clamp covers every acceleration commanded within the loop's round trip (the
 # arm may still be realising it while the jaws already get the hold's force), kept this long, s.
 ACCEL_MEMORY_S = 1.0
+
+
+def phase_controllers() -> dict[Phase, PhaseController]:
+    """The active phases and their controllers (IDLE, DONE and ABORT are the safe hold)."""
+    handlers: list[PhaseController] = [
+        Impulse(),
+        EnergyPumping(),
+        Flight(Phase.RELEASE_BRAKE),
+        Flight(Phase.FREE_FLIGHT),
+        Catch(),
+        Slide(),
+        Hold(),
+    ]
+    return {h.phase: h for h in handlers}
 
 
 class RegraspController:
@@ -529,7 +547,7 @@ class RegraspController:
         return run.slip_est.estimate() if run is not None and run.slip_est else UNKNOWN
 
     @property
-    def tosses(self) -> list[dict]:
+    def tosses(self) -> list[dict[str, int | float | str]]:
         """Each toss of this regrasp so far: start, release, apex, catch (camera y, seconds)."""
         run = self._run
         return [r.as_dict() for r in run.tosses] if run is not None else []
