@@ -11,10 +11,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import TYPE_CHECKING, Self, Sequence
 
 import numpy as np
 import pinocchio as pin
+
+if TYPE_CHECKING:
+    import numpy.typing as npt
 
 # The URDF frame whose z is the paper's y_w (docs/architecture.md, Conventions).
 GRIPPER_FRAME = "gripper_contact"
@@ -88,13 +91,15 @@ class ArmKinematics:
         self.upper_limits = np.asarray(model.upperPositionLimit, dtype=float)[self._q_index]
 
     @classmethod
-    def from_file(cls, path: str | Path, arm_joints: Sequence[str], frame: str = GRIPPER_FRAME):
+    def from_file(
+        cls, path: str | Path, arm_joints: Sequence[str], frame: str = GRIPPER_FRAME
+    ) -> Self:
         p = Path(path)
         if not p.is_file():
             raise ValueError(f"URDF '{p}' does not exist")
         return cls(p.read_text(), arm_joints, frame)
 
-    def _to_model(self, values) -> np.ndarray:
+    def _to_model(self, values: npt.ArrayLike) -> np.ndarray:
         v = np.asarray(values, dtype=float).reshape(-1)
         if v.shape[0] != self.n:
             raise ValueError(
@@ -104,7 +109,7 @@ class ArmKinematics:
         out[self._q_index] = v
         return out
 
-    def jacobian(self, q) -> np.ndarray:
+    def jacobian(self, q: npt.ArrayLike) -> np.ndarray:
         """6 x n Jacobian of the frame (LOCAL_WORLD_ALIGNED), columns in `joint_names` order."""
         qm = self._to_model(q)
         J = pin.computeFrameJacobian(
@@ -112,7 +117,7 @@ class ArmKinematics:
         )
         return np.asarray(J)[:, self._q_index]
 
-    def state(self, q, dq=None) -> GripperKinematicState:
+    def state(self, q: npt.ArrayLike, dq: npt.ArrayLike | None = None) -> GripperKinematicState:
         """Pose and twist of the frame; `dq` defaults to rest."""
         qm = self._to_model(q)
         pin.framesForwardKinematics(self._model, self._data, qm)

@@ -13,11 +13,15 @@ the integrator is reset to what the arm will actually do (anti-windup), and the 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
 from regrasp_control.arm.kinematics import VERTICAL_ROW, ArmKinematics, GripperKinematicState
+
+if TYPE_CHECKING:
+    import numpy.typing as npt
 
 # A Jacobian row below this norm is a direction the arm cannot move in at all.
 _ZERO_ROW = 1e-9
@@ -30,7 +34,7 @@ class JointLimits:
     max_velocity: np.ndarray
     max_acceleration: np.ndarray
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("max_velocity", "max_acceleration"):
             v = np.asarray(getattr(self, name), dtype=float)
             if v.ndim != 1 or not np.all(np.isfinite(v)) or np.any(v <= 0.0):
@@ -51,7 +55,7 @@ class TaskGains:
     damping: float = 0.05  # largest damping lambda of the least squares near a singularity
     singular_threshold: float = 0.05  # smallest singular value below which damping starts
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name, v in self.__dict__.items():
             if not np.isfinite(v) or v < 0.0:
                 raise ValueError(f"TaskGains.{name} must be >= 0 and finite, got {v!r}")
@@ -142,7 +146,7 @@ class VerticalAccelerationLaw:
     def reference_rotation(self) -> np.ndarray:
         return self._R_ref.copy()
 
-    def activate(self, q, dq=None) -> GripperKinematicState:
+    def activate(self, q: npt.ArrayLike, dq: npt.ArrayLike | None = None) -> GripperKinematicState:
         """Latch the horizontal place, orientation and joint pose to hold from the current state."""
         q = np.asarray(q, dtype=float)
         dq = np.zeros_like(q) if dq is None else np.asarray(dq, dtype=float)
@@ -156,7 +160,7 @@ class VerticalAccelerationLaw:
         self.active = True
         return st
 
-    def step(self, q, accel: float, dt: float) -> ArmCommand:
+    def step(self, q: npt.ArrayLike, accel: float, dt: float) -> ArmCommand:
         """One accel command: v_z += a dt, then the Jacobian map and the limits."""
         if not self.active:
             raise RuntimeError("VerticalAccelerationLaw.step before activate()")
@@ -168,7 +172,7 @@ class VerticalAccelerationLaw:
         self.desired_vertical_velocity += accel * dt
         return self._command(np.asarray(q, dtype=float), dt)
 
-    def stop_step(self, q, dt: float) -> ArmCommand:
+    def stop_step(self, q: npt.ArrayLike, dt: float) -> ArmCommand:
         """No command is coming: bring the vertical velocity to zero at `stop_deceleration`, then
         hold."""
         if not self.active:

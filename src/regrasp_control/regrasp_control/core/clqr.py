@@ -11,22 +11,27 @@ stiff weights.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.linalg import expm, solve_continuous_are, solve_discrete_are
 
 from regrasp_control.core.friction import G, normal_force_for_friction
 
+if TYPE_CHECKING:
+    import numpy.typing as npt
 
-def joint_model(mass: float) -> tuple[np.ndarray, np.ndarray]:
+
+def joint_model(mass: float) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """(A, B) of eq. (21)."""
     if not mass > 0.0:
         raise ValueError(f"mass must be > 0 kg, got {mass!r}")
     return np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0 / mass]])
 
 
-def _check_weights(q, r) -> tuple[np.ndarray, float]:
+def _check_weights(q: Iterable[float], r: float) -> tuple[np.ndarray, float]:
     q = [float(v) for v in q]
     if len(q) != 2 or min(q) < 0.0:
         raise ValueError(f"Q = diag{tuple(q)} must have two non-negative weights")
@@ -37,12 +42,12 @@ def _check_weights(q, r) -> tuple[np.ndarray, float]:
     return np.diag(q), float(r)
 
 
-def lqr_gains(mass: float, q, r: float) -> np.ndarray:
+def lqr_gains(mass: float, q: Iterable[float], r: float) -> np.ndarray:
     """K of eq. (23) for the continuous-time joint (20)-(21): K = R^-1 B^T P, with P the
     stabilising solution of the continuous algebraic Riccati equation."""
     A, B = joint_model(mass)
     Q, R = _check_weights(q, r)
-    P = solve_continuous_are(A, B, Q, np.array([[R]]))
+    P: npt.NDArray[np.float64] = solve_continuous_are(A, B, Q, np.array([[R]]))  # scipy: untyped
     return (B.T @ P / R).reshape(2)
 
 
@@ -56,7 +61,7 @@ def zero_order_hold(A: np.ndarray, B: np.ndarray, period: float) -> tuple[np.nda
     return E[:n, :n], E[:n, n:]
 
 
-def discrete_lqr_gains(mass: float, q, r: float, period: float) -> np.ndarray:
+def discrete_lqr_gains(mass: float, q: Iterable[float], r: float, period: float) -> np.ndarray:
     """K for the joint sampled with a zero-order hold at `period`, weights Q T and R T (the same
     cost).
 
@@ -73,17 +78,18 @@ def discrete_lqr_gains(mass: float, q, r: float, period: float) -> np.ndarray:
     return np.linalg.solve(Rd + Bd.T @ P @ Bd, Bd.T @ P @ Ad).reshape(2)
 
 
-def closed_loop_matrix(mass: float, gains) -> np.ndarray:
+def closed_loop_matrix(mass: float, gains: npt.ArrayLike) -> np.ndarray:
     """A - B K of eq. (29)."""
     A, B = joint_model(mass)
-    return A - B @ np.asarray(gains, dtype=float).reshape(1, 2)
+    K: npt.NDArray[np.float64] = np.asarray(gains, dtype=float).reshape(1, 2)
+    return A - B @ K
 
 
-def closed_loop_eigenvalues(mass: float, gains) -> np.ndarray:
+def closed_loop_eigenvalues(mass: float, gains: npt.ArrayLike) -> np.ndarray:
     return np.sort(np.linalg.eigvals(closed_loop_matrix(mass, gains)).real)
 
 
-def sampled_spectral_radius(mass: float, gains, period: float) -> float:
+def sampled_spectral_radius(mass: float, gains: npt.ArrayLike, period: float) -> float:
     """Spectral radius of the linear loop when the gains act on samples held for `period` (< 1:
     stable)."""
     Ad, Bd = zero_order_hold(*joint_model(mass), period)
@@ -106,7 +112,7 @@ class ClippedLqr:
     epsilon: float
     max_normal_force: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not (self.k1 > 0.0 and self.k2 > 0.0):
             raise ValueError(f"cLQR gains must be > 0, got K = ({self.k1!r}, {self.k2!r})")
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, cast
 
 from regrasp_common.jaws import normal_force_of
 from regrasp_common.sections.control import Fast, tracking_limit
@@ -13,6 +14,11 @@ from regrasp_common.sections.jaws import Jaws
 from regrasp_common.sections.recovery import Recovery
 from regrasp_control.core.fast_plan import FastSettings
 from regrasp_control.core.time_limit import TimeLimit, regrasp_time_limit
+
+if TYPE_CHECKING:
+    from regrasp_common.config import RegraspConfig
+    from regrasp_common.sections.control import Catch, Clqr, Energy, Gripper, Loop, Supervision
+    from regrasp_common.sections.sim import Camera
 
 
 @dataclass(frozen=True)
@@ -72,11 +78,19 @@ class ControllerParams:
     jaw_force_limit: float = 0.0  # the jaws' real largest f_N (actuators), N; 0: max_normal_force
 
     @classmethod
-    def from_config(cls, cfg) -> "ControllerParams":
+    def from_config(cls, cfg: RegraspConfig) -> "ControllerParams":
         for name in ("energy", "catch", "clqr", "gripper", "loop", "supervision", "camera"):
             if getattr(cfg, name) is None:
                 raise ValueError(f"the controller needs the config section '{name}'")
-        e, c, q, g, lp, s = cfg.energy, cfg.catch, cfg.clqr, cfg.gripper, cfg.loop, cfg.supervision
+        # checked above (mypy cannot follow the getattr loop): the casts drop their None
+        e, c, q, g, lp, s = (
+            cast("Energy", cfg.energy),
+            cast("Catch", cfg.catch),
+            cast("Clqr", cfg.clqr),
+            cast("Gripper", cfg.gripper),
+            cast("Loop", cfg.loop),
+            cast("Supervision", cfg.supervision),
+        )
         ctl = cfg.controller
         rec = getattr(cfg, "recovery", None) or Recovery()
         return cls(
@@ -106,7 +120,7 @@ class ControllerParams:
             jaw_delay=g.jaw_delay,
             arm_delay=g.arm_delay,
             control_period=1.0 / lp.control_rate,
-            object_period=1.0 / cfg.camera.rate,
+            object_period=1.0 / cast("Camera", cfg.camera).rate,
             tracking_timeout=tracking_limit(lp, cfg.camera, s),
             goal_tolerance=s.goal_tolerance,
             hold_tolerance=s.hold_tolerance,
@@ -147,20 +161,21 @@ class ControllerParams:
         )
 
 
-def jaw_force_limit(cfg) -> float:
+def jaw_force_limit(cfg: RegraspConfig) -> float:
     """The largest f_N the jaws' actuators give: 2 tau_max / lever arm of the `jaws` section (its
     defaults where the file has none) when the config has real jaws (a simulator's or a hardware
     gripper's), else gripper.max_normal_force."""
     if getattr(cfg, "sim", None) is None and getattr(cfg, "hardware", None) is None:
-        return cfg.gripper.max_normal_force
+        return cast("Gripper", cfg.gripper).max_normal_force  # a controller's config has one
     jaws = getattr(cfg, "jaws", None) or Jaws()
     return normal_force_of(jaws.torque_limit, jaws.lever_arm)
 
 
-def fast_settings(cfg) -> FastSettings:
+def fast_settings(cfg: RegraspConfig) -> FastSettings:
     """Section `fast` resolved against the others (0 means: the value of the section named)."""
     f = getattr(cfg, "fast", None) or Fast()
-    g, q, fr = cfg.gripper, cfg.clqr, cfg.friction
+    # a controller's config (from_config checks that these sections are there)
+    g, q, fr = cast("Gripper", cfg.gripper), cast("Clqr", cfg.clqr), cfg.friction
     return FastSettings(
         accel_limit=f.accel_limit or g.brake_accel,
         velocity_limit=f.velocity_limit or math.inf,

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Iterator
 
 # Variance left on a state the controller knows exactly (y_dot = 0 and b = 0 while the jaws hold the
 # bar).
@@ -140,7 +141,7 @@ class BarStateFilter:
             return True
         return False
 
-    def _segments(self, t0: float, t1: float):
+    def _segments(self, t0: float, t1: float) -> Iterator[tuple[float, float, int]]:
         """(duration, u) pieces of the input between t0 and t1."""
         ins = self.inputs
         if ins and t0 < ins[0][0]:  # before the first input: nothing recorded, u = 0

@@ -19,10 +19,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Protocol, cast
 
 from regrasp_common.arm_profiles import ArmProfile, limit_accel
-from regrasp_control.core.estimator import AT_REST
+from regrasp_control.core.estimator import AT_REST, BarStateFilter
 from regrasp_control.core.fast_plan import (
     FastSettings,
     NominalToss,
@@ -37,8 +39,12 @@ from regrasp_control.core.fast_plan import (
     stop_distance,
 )
 from regrasp_control.core.friction import G, friction_force, net_tangential_force
-from regrasp_control.core.messages import GRIPPER_REST_SPEED, Phase
+from regrasp_control.core.messages import GRIPPER_REST_SPEED, Command, Measurement, Phase
 from regrasp_control.core.time_limit import TimeLimit
+
+if TYPE_CHECKING:
+    from regrasp_common.variants import ControllerOptions
+    from regrasp_control.core.controller_params import ControllerParams
 
 # The gripper's brake settles to rest with this time constant in control periods (see
 # state_machine.BRAKE_SETTLE_PERIODS: a dead-beat brake limit-cycles against the arm's delay).
@@ -94,10 +100,82 @@ class FastRun:
     notes: list[str] = field(default_factory=list)
 
 
-def _toss_view(run, m):
+# The controller and the run as these handlers use them: state_machine.RegraspController and
+# phases.Run, which this module cannot import, not even for mypy (both import it: an import circle,
+# test_common_import_graph.py).
+class PhaseLike(Protocol):
+    """A paper-mode phase controller (phases.PhaseController): the fast mode's final approach is
+    the cLQR slide's."""
+
+    # ctl and run: phases.Switcher and phases.Run, which this module cannot name
+    def command(self, ctl: Any, run: Any, m: Measurement) -> Command: ...
+
+
+class ControllerLike(Protocol):
+    """What the fast handlers ask of the combined controller (state_machine.RegraspController)."""
+
+    @property
+    def p(self) -> ControllerParams: ...
+
+    @property
+    def options(self) -> ControllerOptions: ...
+
+    @property
+    def fast_settings(self) -> FastSettings | None: ...
+
+    @property
+    def phases(self) -> Mapping[Phase, PhaseLike]: ...
+
+    @property
+    def phase(self) -> Phase: ...
+
+    @property
+    def phase_since(self) -> float: ...
+
+    @property
+    def last_accel(self) -> float: ...
+
+    def go(self, t: float, target: Phase, reason: str) -> None: ...
+
+    def finish(self, t: float, target: Phase, reason: str) -> None: ...
+
+    def flight_vetoed(self) -> str: ...
+
+    def safe_hold_command(
+        self, m: Measurement | None = None, reason: str = "", floor: float = 0.0
+    ) -> Command: ...
+
+    def hold_force(self, accel: float, floor: float = 0.0) -> float: ...
+
+
+class RunLike(Protocol):
+    """What the fast handlers read and write of the regrasp's memory (phases.Run). `fast` is set
+    by `begin`, and the handlers run only then (the casts to FastRun below)."""
+
+    fast: FastRun | None
+    y_catch: float
+    clamped_at_rest: bool
+
+    @property
+    def y_goal(self) -> float: ...
+
+    @property
+    def t_start(self) -> float: ...
+
+    @property
+    def filter(self) -> BarStateFilter | None: ...
+
+
+class Handler(Protocol):
+    """A fast phase handler: the command of this period."""
+
+    def __call__(self, ctl: ControllerLike, run: RunLike, m: Measurement) -> Command: ...
+
+
+def _toss_view(run: RunLike, m: Measurement) -> tuple[Measurement, float]:
     """What the toss's laws see: the filtered state and the encoders' acceleration, or for the
     open-loop toss the nominal model's prediction in their place."""
-    fr = run.fast
+    fr = cast(FastRun, run.fast)
     nominal = fr.nominal
     if nominal is None:
         return m, fr.accel_meas
@@ -107,12 +185,12 @@ def _toss_view(run, m):
     return view, nominal.accel
 
 
-def _shape(ctl, run, m, accel: float) -> float:
+def _shape(ctl: ControllerLike, run: RunLike, m: Measurement, accel: float) -> float:
     """The command within the arm's nominal jerk, acceleration and speed limits, from the last
     period's command (an arm refuses or faults on more; gripper.max_jerk, max_speed)."""
-    fr = run.fast
+    fr = cast(FastRun, run.fast)
     return limit_accel(
-        fr.limits,
+        cast(ArmProfile, fr.limits),  # set by begin
         accel,
         ctl.last_accel,
         m.gripper_velocity,
@@ -121,17 +199,25 @@ def _shape(ctl, run, m, accel: float) -> float:
     )
 
 
-def _brake(ctl, v_w: float, settle_lag: float = 0.0) -> float:
+def _brake(ctl: ControllerLike, v_w: float, settle_lag: float = 0.0) -> float:
     """Decelerate the gripper to rest at the fast mode's limit, settling over a few periods, or
     over `settle_lag` times the arm's nominal lag where that is longer (at a jerk limit J no
     harder than sqrt(2 J |v|), from which the ramp back to zero takes the rest of the speed)."""
-    s = ctl.fast_settings
+    s = cast(FastSettings, ctl.fast_settings)  # set in fast mode, the only one that runs these
     settle = max(SETTLE_PERIODS * ctl.p.control_period, settle_lag * s.arm_lag)
     v = abs(v_w)
     return -math.copysign(min(s.accel_limit, v / settle, math.sqrt(2.0 * s.jerk_limit * v)), v_w)
 
 
-def _command(ctl, run, m, accel: float, normal_force: float, friction: float, clipped=False):
+def _command(
+    ctl: ControllerLike,
+    run: RunLike,
+    m: Measurement,
+    accel: float,
+    normal_force: float,
+    friction: float,
+    clipped: bool = False,
+) -> Command:
     # a state_machine.Command, made from the safe hold's (this module cannot import state_machine)
     return dataclasses.replace(
         ctl.safe_hold_command(m),
@@ -142,23 +228,25 @@ def _command(ctl, run, m, accel: float, normal_force: float, friction: float, cl
     )
 
 
-def _clamped(ctl, run, m, accel: float, at_least: float = 0.0):
+def _clamped(
+    ctl: ControllerLike, run: RunLike, m: Measurement, accel: float, at_least: float = 0.0
+) -> Command:
     accel = _shape(ctl, run, m, accel)
     f_n = max(ctl.hold_force(accel), at_least)
     return _command(ctl, run, m, accel, f_n, ctl.p.mass * (G + accel))
 
 
-def _open(ctl, run, m, accel: float):
+def _open(ctl: ControllerLike, run: RunLike, m: Measurement, accel: float) -> Command:
     accel = _shape(ctl, run, m, accel)
-    f_n = run.fast.settings.flight_force
+    f_n = cast(FastRun, run.fast).settings.flight_force
     p = ctl.p
     f = friction_force(f_n, m.y_dot, net_tangential_force(p.mass, accel), p.mu, p.nu, p.epsilon)
     return _command(ctl, run, m, accel, f_n, f)
 
 
-def measure_arm(run, m) -> None:
+def measure_arm(run: RunLike, m: Measurement) -> None:
     """The gripper's measured acceleration over the last control period (encoders)."""
-    fr = run.fast
+    fr = cast(FastRun, run.fast)
     if m.object_valid and m.object_stamp > fr.last_stamp:
         fr.samples += 1
         fr.last_stamp = m.object_stamp
@@ -167,18 +255,21 @@ def measure_arm(run, m) -> None:
     fr.prev_t, fr.prev_v = m.t, m.gripper_velocity
 
 
-def revise_filter_input(ctl, run) -> None:
+def revise_filter_input(ctl: ControllerLike, run: RunLike) -> None:
     """The state filter's last input segment with the arm's measured acceleration instead of the
     commanded one (an arm with a gain error or a lag realises another): before the next sample."""
-    fr, p = run.fast, ctl.p
+    fr, p = cast(FastRun, run.fast), ctl.p
     if not math.isfinite(fr.input_t):
         return
     f_t = net_tangential_force(p.mass, fr.accel_meas)
     f = friction_force(fr.input_fn, fr.input_ydot, f_t, p.mu, p.nu, p.epsilon)
-    run.filter.revise_input(fr.input_t, (f + f_t) / p.mass)
+    # state_machine calls this (and remember_input) only with a filter
+    cast(BarStateFilter, run.filter).revise_input(fr.input_t, (f + f_t) / p.mass)
 
 
-def remember_input(ctl, run, m, cmd, y_dot: float) -> None:
+def remember_input(
+    ctl: ControllerLike, run: RunLike, m: Measurement, cmd: Command, y_dot: float
+) -> None:
     """Keep this step's filter input for its revision; pin the bar at rest once a clamp stopped it.
 
     The filter's piecewise-constant model cannot stop a bar caught at speed (one period of the
@@ -186,7 +277,7 @@ def remember_input(ctl, run, m, cmd, y_dot: float) -> None:
     brings within |y_dot| / (nu F / m - g - a) (the friction's lower bound) is told to it.
     """
 
-    fr, p = run.fast, ctl.p
+    fr, p = cast(FastRun, run.fast), ctl.p
     fr.input_t, fr.input_fn, fr.input_ydot = m.t, cmd.normal_force, y_dot
     if ctl.phase not in (Phase.CATCH, Phase.HOLD) or not math.isfinite(fr.t_clamp):
         return
@@ -195,51 +286,53 @@ def remember_input(ctl, run, m, cmd, y_dot: float) -> None:
         return
     decel = _brake_decel_low(ctl, fr, abs(cmd.accel), cmd.normal_force)
     if m.t - fr.t_clamp >= fr.clamp_speed / max(decel, 1e-6) - 1e-9:
-        run.filter.set_input(m.t, 0.0, AT_REST)
+        cast(BarStateFilter, run.filter).set_input(m.t, 0.0, AT_REST)
         run.clamped_at_rest = True
         fr.input_t = math.nan
         if fr.pinned != fr.t_clamp:
             # where it stopped the model only bounds: the next frames decide y
-            run.filter.inflate_position(max(2.0 * p.object_state_noise, STOP_SIGMA))
+            cast(BarStateFilter, run.filter).inflate_position(
+                max(2.0 * p.object_state_noise, STOP_SIGMA)
+            )
             fr.pinned, fr.samples_at_pin = fr.t_clamp, fr.samples
 
 
-def settled_frames(run) -> int:
+def settled_frames(run: RunLike) -> int:
     """Camera samples since the filter was told the bar stopped under the last clamp."""
-    fr = run.fast
+    fr = cast(FastRun, run.fast)
     return fr.samples - fr.samples_at_pin if fr.pinned == fr.t_clamp else -1
 
 
-def confirmed(run, error: float, bounds: tuple[float, ...], frames: int) -> bool:
+def confirmed(run: RunLike, error: float, bounds: tuple[float, ...], frames: int) -> bool:
     """Whether the clamped bar has been watched long enough to decide on `error` (y - y_d): at
     least settle_frames, then until the estimate is confirm_sigmas standard deviations clear of
     each decision bound (a point estimate from two frames is off by a millimetre now and then,
     and near a bound that decides the result), or max_settle_frames."""
-    s = run.fast.settings
+    s = cast(FastRun, run.fast).settings
     if frames < s.settle_frames:
         return False
     if frames >= max(s.max_settle_frames, s.settle_frames) or s.confirm_sigmas <= 0.0:
         return True
-    margin = s.confirm_sigmas * run.filter.y_sigma
+    margin = s.confirm_sigmas * cast(BarStateFilter, run.filter).y_sigma
     return all(abs(error - b) >= margin for b in bounds)
 
 
-def accept_bound(ctl, run) -> float:
+def accept_bound(ctl: ControllerLike, run: RunLike) -> float:
     """The highest stop above y_d that ends the regrasp without the final approach: within the
     goal tolerance with confirm_sigmas to spare (the cLQR approach from a millimetre above the goal
     overshoots by about as much), at least fast.accept_tolerance."""
-    s = run.fast.settings
+    s = cast(FastRun, run.fast).settings
     if s.confirm_sigmas <= 0.0:
         return s.accept_tolerance
-    spare = ctl.p.goal_tolerance - s.confirm_sigmas * run.filter.y_sigma
+    spare = ctl.p.goal_tolerance - s.confirm_sigmas * cast(BarStateFilter, run.filter).y_sigma
     return max(s.accept_tolerance, spare)
 
 
 # ---- start ---------------------------------------------------------------------------------------
-def begin(ctl, run, m, limit: TimeLimit):
+def begin(ctl: ControllerLike, run: RunLike, m: Measurement, limit: TimeLimit) -> Command:
     """Plan the fast regrasp from the first object state; toss or slide."""
 
-    s = ctl.fast_settings
+    s = cast(FastSettings, ctl.fast_settings)  # set in fast mode, the only one that runs these
     p = ctl.p
     phi = flight_friction_accel(s.flight_force, p.mass, p.nu)
     run.fast = FastRun(settings=s, y_goal=run.y_goal, limit=limit, phi=phi)
@@ -285,11 +378,11 @@ def begin(ctl, run, m, limit: TimeLimit):
 
 
 # ---- toss ----------------------------------------------------------------------------------------
-def push(ctl, run, m):
+def push(ctl: ControllerLike, run: RunLike, m: Measurement) -> Command:
 
-    fr, s = run.fast, run.fast.settings
+    fr, s = cast(FastRun, run.fast), cast(FastRun, run.fast).settings
     A = s.accel_limit
-    plan = fr.toss
+    plan = cast(TossPlan, fr.toss)  # set by begin
     view, accel = _toss_view(run, m)
     # on the measured speed; the arm goes on for about its lag after the command, and while the
     # command ramps down at the jerk limit (+ one period at -A, still clamped, before the jaws open)
@@ -328,11 +421,11 @@ def _stop_point(y: float, y_dot: float, decel: float) -> float:
     return y + 0.5 * max(y_dot, 0.0) ** 2 / decel
 
 
-def rise(ctl, run, m):
+def rise(ctl: ControllerLike, run: RunLike, m: Measurement) -> Command:
 
-    fr, s = run.fast, run.fast.settings
+    fr, s = cast(FastRun, run.fast), cast(FastRun, run.fast).settings
     A = s.accel_limit
-    plan = fr.toss
+    plan = cast(TossPlan, fr.toss)  # set by begin
     view, _ = _toss_view(run, m)
     # the bar's state after the arm's lag and half the command's ramp to the guidance (it goes on
     # rising at plan.accel meanwhile)
@@ -355,8 +448,8 @@ def rise(ctl, run, m):
     return _open(ctl, run, m, -A)
 
 
-def guide(ctl, run, m):
-    fr, s = run.fast, run.fast.settings
+def guide(ctl: ControllerLike, run: RunLike, m: Measurement) -> Command:
+    fr, s = cast(FastRun, run.fast), cast(FastRun, run.fast).settings
     A = s.accel_limit
     caught = _catch_check(ctl, run, m)
     if caught is not None:
@@ -369,9 +462,9 @@ def guide(ctl, run, m):
     return _open(ctl, run, m, a)
 
 
-def _catch_check(ctl, run, m):
+def _catch_check(ctl: ControllerLike, run: RunLike, m: Measurement) -> Command | None:
 
-    fr, s, p = run.fast, run.fast.settings, ctl.p
+    fr, s, p = cast(FastRun, run.fast), cast(FastRun, run.fast).settings, ctl.p
     lead = s.jaw_delay + p.control_period
     reason = ""
     if m.y_dot > p.catch_arm_velocity:
@@ -410,8 +503,8 @@ def _catch_check(ctl, run, m):
     return catch(ctl, run, m)
 
 
-def catch(ctl, run, m):
-    fr, s, p = run.fast, run.fast.settings, ctl.p
+def catch(ctl: ControllerLike, run: RunLike, m: Measurement) -> Command:
+    fr, s, p = cast(FastRun, run.fast), cast(FastRun, run.fast).settings, ctl.p
     a = _brake(ctl, m.gripper_velocity)
     # held only as long as stopping the bar needs (the gripper's own brake goes on in the slide)
     stop = fr.clamp_speed / max(_brake_decel_low(ctl, fr, abs(a)), 1e-6)
@@ -427,7 +520,9 @@ def catch(ctl, run, m):
 
 
 # ---- slide ---------------------------------------------------------------------------------------
-def _brake_decel_low(ctl, fr, accel: float, normal_force: float | None = None) -> float:
+def _brake_decel_low(
+    ctl: ControllerLike, fr: FastRun, accel: float, normal_force: float | None = None
+) -> float:
     """The relative deceleration of the friction brake at its lower bound (bar light on friction).
 
     A bar sliding down stops at nu f_N / m - g - a (m y'' = f - m (g + a)); one sliding up (a catch)
@@ -436,7 +531,9 @@ def _brake_decel_low(ctl, fr, accel: float, normal_force: float | None = None) -
     return _friction_decel_low(ctl, fr, normal_force) - G - accel
 
 
-def _friction_decel_low(ctl, fr, normal_force: float | None = None) -> float:
+def _friction_decel_low(
+    ctl: ControllerLike, fr: FastRun, normal_force: float | None = None
+) -> float:
     """The friction brake's own deceleration of the bar at its lower bound, nu f_N / m (nu low,
     the mass high; f_N: fast.brake_force unless given)."""
     s, p = fr.settings, ctl.p
@@ -446,9 +543,9 @@ def _friction_decel_low(ctl, fr, normal_force: float | None = None) -> float:
     return nu_lo * f_n / m_hi
 
 
-def start_slide(ctl, run, m, why: str):
+def start_slide(ctl: ControllerLike, run: RunLike, m: Measurement, why: str) -> Command:
 
-    fr = run.fast
+    fr = cast(FastRun, run.fast)
     error = m.y - run.y_goal
     tol = accept_bound(ctl, run)
     if -ctl.p.goal_tolerance <= error <= tol:
@@ -475,12 +572,12 @@ def start_slide(ctl, run, m, why: str):
     return slide(ctl, run, m)
 
 
-def slide(ctl, run, m):
+def slide(ctl: ControllerLike, run: RunLike, m: Measurement) -> Command:
     """Jaws open: push at +A, then decelerate the relative motion with the arm (-A: its
     deceleration is measured, the friction's is not) down to fast.brake_speed, then the friction
     brake, asked for when the bar's stop at the brake's lower bound reaches the goal."""
 
-    fr, s, p = run.fast, run.fast.settings, ctl.p
+    fr, s, p = cast(FastRun, run.fast), cast(FastRun, run.fast).settings, ctl.p
     if fr.approach:
         return ctl.phases[Phase.SLIDE].command(ctl, run, m)
     A, dt = s.accel_limit, p.control_period
@@ -513,7 +610,9 @@ def slide(ctl, run, m):
         # switch a period early rather than late (a period at this speed is millimetres)
         need = (v_l * v_l - vb * vb) / (2.0 * back_decel) + v_l * dt + 0.5 * acc * dt * dt
         at_brake = brake_distance(-vb, decel, lead) + vb * dt
-        fast_enough = m.gripper_velocity >= min(fr.slide.push_speed, s.velocity_limit)
+        fast_enough = m.gripper_velocity >= min(
+            cast(SlidePlan, fr.slide).push_speed, s.velocity_limit
+        )
         if rem_l - at_brake <= need or fast_enough:
             fr.stage = "slide_back"
     if fr.stage == "slide_push":
@@ -537,9 +636,9 @@ def slide(ctl, run, m):
     return _open(ctl, run, m, a)
 
 
-def hold(ctl, run, m):
+def hold(ctl: ControllerLike, run: RunLike, m: Measurement) -> Command:
 
-    fr, s, p = run.fast, run.fast.settings, ctl.p
+    fr, s, p = cast(FastRun, run.fast), cast(FastRun, run.fast).settings, ctl.p
     stop = s.jaw_delay + fr.clamp_speed / max(_brake_decel_low(ctl, fr, 0.0), 1e-6)
     # the arm keeps still while the jaws stop the bar (its braking would ease their deceleration)
     a = 0.0 if m.t - fr.t_clamp < stop else _brake(ctl, m.gripper_velocity, HOLD_SETTLE_LAGS)
@@ -586,13 +685,13 @@ def hold(ctl, run, m):
     return _clamped(ctl, run, m, a, at_least=s.brake_force)
 
 
-def _open_loop_step(handler):
+def _open_loop_step(handler: Handler) -> Handler:
     """A toss handler that then moves the open-loop toss's nominal model by this period's
     command (the jaws open from the release on)."""
 
-    def step(ctl, run, m):
+    def step(ctl: ControllerLike, run: RunLike, m: Measurement) -> Command:
         cmd = handler(ctl, run, m)
-        nominal = run.fast.nominal
+        nominal = cast(FastRun, run.fast).nominal
         if nominal is not None and ctl.phase.name in ("IMPULSE", "RELEASE_BRAKE", "FREE_FLIGHT"):
             nominal.step(cmd.accel, jaws_open=ctl.phase.name != "IMPULSE")
         return cmd
@@ -601,7 +700,7 @@ def _open_loop_step(handler):
     return step
 
 
-HANDLERS = {
+HANDLERS: dict[Phase, Handler] = {
     Phase.IMPULSE: _open_loop_step(push),
     Phase.RELEASE_BRAKE: _open_loop_step(rise),
     Phase.FREE_FLIGHT: _open_loop_step(guide),

@@ -31,6 +31,7 @@ the catch) and its latency, and the jaws' closing time; never below min_offset.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 from regrasp_control.core.friction import G
@@ -65,7 +66,7 @@ class FastSettings:
         """s the commanded acceleration takes to change by da at the jerk limit."""
         return abs(da) / self.jerk_limit
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not self.accel_limit > G:
             raise ValueError(
                 f"fast.accel_limit = {self.accel_limit} m/s^2 must exceed g: the fast toss moves "
@@ -163,7 +164,7 @@ def brake_distance(y_dot: float, decel: float, lead: float) -> float:
     return v * lead + 0.5 * v * v / decel
 
 
-def stop_distance(v: float, stages) -> float:
+def stop_distance(v: float, stages: Iterable[tuple[float, float]]) -> float:
     """How far a relative speed v >= 0 carries under piecewise constant decelerations
     [(duration, deceleration), ...] (a negative one accelerates), m; inf if it never stops."""
     x = 0.0

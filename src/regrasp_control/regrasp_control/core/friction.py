@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from regrasp_common.physics import G
+from regrasp_common.physics import G as G  # re-exported: the core's modules take g from here
 
 
 def _sgn(x: float) -> float:

@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
+from typing import cast
 
 from regrasp_control.core.friction import G
 
@@ -62,7 +63,7 @@ UNKNOWN = Estimate(math.nan, math.inf, 0)
 class _InputIntegrals:
     """f_N and g + a as piecewise-constant inputs, with their first and second integrals."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         # knots: (t, f_n, acc, F1, F2, A1, A2) with the integrals at t and the inputs from t on
         self.knots: deque[tuple[float, float, float, float, float, float, float]] = deque()
         self.t0 = math.nan
@@ -86,7 +87,9 @@ class _InputIntegrals:
             self.knots.popleft()
 
     @staticmethod
-    def _at(k, t):
+    def _at(
+        k: tuple[float, float, float, float, float, float, float], t: float
+    ) -> tuple[float, float, float, float]:
         tk, f, acc, F1, F2, A1, A2 = k
         h = t - tk
         return (
@@ -96,7 +99,7 @@ class _InputIntegrals:
             A2 + A1 * h + 0.5 * acc * h * h,
         )
 
-    def integrals(self, t: float):
+    def integrals(self, t: float) -> tuple[float, float, float, float] | None:
         """(F1, F2, A1, A2) at t (t within the recorded inputs), or None."""
         if not self.knots or t < self.knots[0][0]:
             return None
@@ -107,7 +110,7 @@ class _InputIntegrals:
 
     def inputs(self, t0: float, t1: float) -> list[tuple[float, float, float]]:
         """(f_n, g + a, since when) of every input that acted within [t0, t1]."""
-        out = []
+        out: list[tuple[float, float, float]] = []
         te = math.inf
         for k in reversed(self.knots):
             if te > t0 and k[0] <= t1:
@@ -118,7 +121,9 @@ class _InputIntegrals:
         return out
 
 
-def _solve3(A, b):
+def _solve3(
+    A: list[list[float]], b: list[float]
+) -> tuple[list[float], list[list[float]]] | tuple[None, None]:
     """x of A x = b for a symmetric 3x3 A, and A^-1 (None when singular)."""
     (a, b_, c), (_, e, f), (_, _, i) = A
     co00 = e * i - f * f
@@ -158,7 +163,7 @@ class SlideEstimator:
         self._reset_sums()
         self.segments: list[Estimate] = []
 
-    def _reset_sums(self):
+    def _reset_sums(self) -> None:
         self._A = [[0.0] * 3 for _ in range(3)]
         self._b = [0.0, 0.0, 0.0]
         self._zz = 0.0
@@ -230,7 +235,7 @@ class SlideEstimator:
             + sum(x[i] * Ax[i] for i in range(3))
         )
         var = max(rss / max(self._n - 3, 1), self.r)
-        cov = var * inv[2][2]
+        cov = var * cast("list[list[float]]", inv)[2][2]  # _solve3: x and inv are None together
         if not (cov > 0.0 and math.isfinite(x[2]) and x[2] > 0.0):
             return None
         return Estimate(x[2], math.sqrt(cov), self._n)
@@ -260,7 +265,7 @@ class SlideEstimator:
 class SlipOnsetEstimator:
     """mu/m bracketed by the last f_N the bar stuck under and the smallest one before it slipped."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.inputs = _InputIntegrals()
         self.lower = 0.0  # mu/m >= this (it stuck)
         self.upper = math.inf  # mu/m < this (it slipped)

@@ -161,7 +161,7 @@ class TossRecord:
     y_caught: float = math.nan  # y after the catch clamp (the bar at rest)
     cut_short: str = ""  # why the toss ended early ("" when it did not)
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, int | float | str]:
         return {
             "index": self.index,
             "t_start": self.t_start,

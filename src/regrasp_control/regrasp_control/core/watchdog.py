@@ -35,7 +35,9 @@ class Verdict:
 class SilenceWatchdog:
     """Call `heard(stamp)` for every gripper state, `check(now)` once a control period."""
 
-    def __init__(self, control_period: float, timeout: float, on_time_periods=ON_TIME_PERIODS):
+    def __init__(
+        self, control_period: float, timeout: float, on_time_periods: float = ON_TIME_PERIODS
+    ) -> None:
         if not (control_period > 0.0 and timeout > 0.0):
             raise ValueError(
                 f"control period {control_period!r} s and timeout {timeout!r} s must be > 0"

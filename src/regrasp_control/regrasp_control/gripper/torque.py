@@ -38,7 +38,7 @@ class JawDrive:
     lever_arm: float  # m, actuator axis to the pad's contact
     torque_limit: float  # N m, largest torque each jaw actuator may be asked for
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("lever_arm", "torque_limit"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0.0):
