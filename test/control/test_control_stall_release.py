@@ -7,6 +7,7 @@ import os
 import pytest
 
 from regrasp_common.config import load_config
+from regrasp_control.core import tossing
 from regrasp_control.core.state_machine import (
     ControllerParams,
     Measurement,
@@ -72,7 +73,7 @@ def test_with_tosses_left_a_stall_far_off_cuts_the_toss_short_and_plans_below_th
     assert c.tosses[0]["cut_short"]
     cap = c._run.speed_cap
     assert 0.0 < cap < float("inf")
-    assert c._toss_limits().max_speed == cap
+    assert tossing.toss_limits(c, c._run).max_speed == cap
 
 
 @pytest.mark.parametrize("fraction, phase", [(0.995, Phase.RELEASE_BRAKE), (0.9, Phase.ABORT)])

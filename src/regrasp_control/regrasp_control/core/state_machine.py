@@ -33,18 +33,14 @@ from regrasp_common.variants import (
     replace_options,
 )
 from regrasp_control.core import clqr as clqr_mod
-from regrasp_control.core import fast_phases
+from regrasp_control.core import fast_phases, tossing
 from regrasp_control.core import transitions as transition_table
 from regrasp_control.core.arm_observer import ArmObserver
 from regrasp_control.core.controller_params import ControllerParams, fast_settings, jaw_force_limit
 from regrasp_control.core.energy import (
-    EnergyToss,
-    RiseMonitor,
-    compensated_goal_energy,
     energy,
     goal_energy,
     needs_toss,
-    release_velocity,
 )
 from regrasp_control.core.estimator import AT_REST, NO_BIAS, OUTLIER_GATE, BarStateFilter
 from regrasp_control.core.fast_plan import FastSettings
@@ -74,18 +70,10 @@ from regrasp_control.core.online_estimation import (
     SlideEstimator,
     SlipOnsetEstimator,
 )
-from regrasp_control.core.phases import GRIPPER_REST_SPEED, PhaseController, Run, accept_tolerance
+from regrasp_control.core.phases import GRIPPER_REST_SPEED, PhaseController, Run
 from regrasp_control.core.slide_phase import Slide
 from regrasp_control.core.time_limit import TimeLimit
 from regrasp_control.core.toss_phases import EnergyPumping, Impulse
-from regrasp_control.core.toss_plan import (
-    TossLimits,
-    TossPlan,
-    TossRecord,
-    below_reach,
-    plan_tosses,
-    planned_rise,
-)
 
 # Braking settles the gripper's speed with this time constant, in control periods, once below the
 # braking limit. A dead-beat brake (one period) is at the edge of stability as soon as the arm
@@ -668,169 +656,24 @@ class RegraspController:
                 f"goal y_d = {y_goal:.4f} m is not above the start y_o = {m.y:.4f} m: "
                 "lower potential energy, toss skipped",
             )
-        plan = self._plan(run, m.y)
-        if plan.refused:
-            return self.abort_now(m, f"goal y_d = {y_goal:.4f} m cannot be reached: {plan.reason}")
-        run.plan = list(plan.catches)
-        return self._start_toss(run, m, "" if plan.tosses == 1 else f"plan: {plan.reason}; ")
+        return tossing.first_toss(self, run, m)
 
-    # ---- tosses (core/toss_plan.py) --------------------------------------------------------------
-    def _toss_limits(self) -> TossLimits:
-        p = self.p
-        return TossLimits(
-            mass=p.mass,
-            f_min=self._flight_friction(),
-            brake_accel=p.brake_accel,
-            max_speed=min(p.max_speed, self._run.speed_cap if self._run else math.inf),
-            speed_margin=p.speed_margin,
-        )
-
+    # ---- tosses (core/tossing.py) ----------------------------------------------------------------
     @property
     def max_tosses(self) -> int:
         """The tosses of a regrasp: recovery.max_tosses, one for a variant that does not re-toss."""
-        return self.p.max_tosses if self.options.retoss else 1
-
-    def toss_allowance(self) -> str:
-        """The tosses this controller may make, as its failure messages name them."""
-        if not self.options.retoss:
-            return "one toss: this variant does not toss again"
-        return f"recovery.max_tosses {self.p.max_tosses}"
+        return tossing.max_tosses(self)
 
     def tosses_left(self, run: Run) -> int:
-        return self.max_tosses - len(run.tosses)
-
-    def _plan(self, run: Run, y: float) -> TossPlan:
-        """The tosses from y to the final catch point y'_d, within the tosses left."""
-        if not self.options.retoss:  # the paper: one toss, whatever the arm can do
-            return plan_tosses(
-                y,
-                run.y_final_catch,
-                dataclasses.replace(self._toss_limits(), max_speed=math.inf),
-                1,
-            )
-        return plan_tosses(
-            y, run.y_final_catch, self._toss_limits(), self.tosses_left(run), run.efficiency.value
-        )
+        return tossing.max_tosses(self) - len(run.tosses)
 
     def retoss(self, run: Run, m: Measurement, why: str) -> Command | None:
         """Toss again from where the bar is, if tosses are left and a plan exists; None if not."""
-        if not self.options.retoss or self.tosses_left(run) < 1:
-            return None
-        if run.fast is not None:
-            return None  # the fast mode has no re-toss (yet): its cLQR approach only lowers
-        plan = self._plan(run, m.y)
-        if plan.refused or not plan.catches:
-            run.refusal = plan.reason
-            return None
-        run.plan = list(plan.catches)
-        return self._start_toss(run, m, f"{why}: re-toss; ")
-
-    def _flight_friction(self) -> float:
-        """The friction on the bar in flight, N (f_min through the nu/m estimate when trusted)."""
-        p = self.p
-        est = self.nu_m_trusted()
-        return p.f_min if est is None else p.f_min * est / (p.nu / p.mass)
-
-    def _start_toss(self, run: Run, m: Measurement, why: str) -> Command:
-        """Start the next toss of run.plan from y = m.y (the bar held at rest in the jaws)."""
-        p = self.p
-        target = run.plan[0]
-        eff = run.efficiency
-        aim = m.y + planned_rise(m.y, target, eff.value, eff.loss)
-        top = p.length - p.end_margin
-        if eff.loss > 0.0:
-            # the cap is on where the toss is expected to be caught, not on the energy's aim
-            aim = min(aim, m.y + (top - m.y + eff.loss) / eff.value)
-        else:
-            aim = min(aim, top)
-        run.toss_target, run.toss_aim = target, aim
-        run.t_toss = m.t
-        run.rest_since, run.rest_y, run.integral = math.nan, math.nan, 0.0
-        run.slid, run.rest_ref, run.rest_stamp = False, math.nan, math.nan
-        run.t_release = math.nan
-        run.catch_armed = False
-        run.rise = RiseMonitor()
-        run.last_accel = 0.0
-        if run.arm is not None:
-            # each toss fits the arm again: a regrasp that began with a slide (or a toss cut
-            # short) has no fit yet, and an unfitted delay lets the brake limit-cycle
-            run.arm.reset(m.gripper_velocity)
-            run.v_raw = m.gripper_velocity
-        f_min = self._flight_friction()
-        if self.options.compensate_toss_loss or self.options.open_loop_toss:
-            e_goal = compensated_goal_energy(p.mass, m.y, aim, f_min, p.brake_accel)
-        else:
-            e_goal = goal_energy(p.mass, aim, 0.0)
-        gamma = p.gamma
-        gap0 = e_goal - energy(p.mass, m.y, 0.0)
-        if self.options.scale_energy_gain and gap0 > 0.0:
-            # (14) grows y_w_dot at the rate Gamma (E'_d - E): for a small gap that takes seconds
-            gamma = max(gamma, p.min_pump_rate / gap0)
-        run.toss = EnergyToss(
-            mass=p.mass,
-            y_start=m.y,
-            goal_energy=e_goal,
-            delta=p.delta,
-            gamma=gamma,
-            impulse_duration=p.impulse_duration,
-            release_tolerance=p.release_tolerance,
-        )
-        run.tosses.append(
-            TossRecord(
-                index=len(run.tosses) + 1, t_start=m.t, y_start=m.y, y_target=target, aim=aim
-            )
-        )
-        n = len(run.tosses)
-        count = f"toss {n} of at most {self.max_tosses}: "
-        if self.options.open_loop_toss:
-            v = release_velocity(m.y, aim, p.mass, f_min, p.brake_accel)
-            run.open_loop_time = v / p.open_loop_accel
-            return self.enter(
-                m,
-                Phase.IMPULSE,
-                f"{why}{count}open-loop toss: {p.open_loop_accel} m/s^2 for "
-                f"{run.open_loop_time:.4f} s to release at {v:.4f} m/s",
-            )
-        aimed = f" (aimed at {aim:.4f} m)" if abs(aim - target) > 1e-6 else ""
-        return self.enter(
-            m,
-            Phase.IMPULSE,
-            f"{why}{count}toss from y_o = {m.y:.4f} m to y'_d = {target:.4f} m{aimed}, "
-            f"E'_d = {e_goal:.5f} J",
-        )
+        return tossing.retoss(self, run, m, why)
 
     def after_catch(self, run: Run, m: Measurement) -> Command | None:
-        """At the end of the catch clamp: record the toss, then the next toss, a re-toss, or None
-        (go on to the slide)."""
-        rec = run.tosses[-1] if run.tosses else None
-        if rec is not None and math.isnan(rec.y_caught):
-            rec.y_caught = m.y
-            if not rec.cut_short:  # a cut toss tells the arm's limit (speed_cap), not the bar
-                run.efficiency.update(rec.aim - rec.y_start, m.y - rec.y_start)
-        if run.plan:
-            run.plan.pop(0)
-        tol = accept_tolerance(self.p, self.options)
-        if not below_reach(m.y, run.y_goal, tol):
-            # within the slide's reach (it only lowers y): the rest of the plan is not needed
-            run.plan.clear()
-            return None
-        if run.plan:  # a toss of a multi-toss plan: on to the next, planned again from here
-            why = f"caught at y = {m.y:.4f} m on the way to {run.y_final_catch:.4f} m"
-        else:
-            why = (
-                f"caught at y = {m.y:.4f} m, {(run.y_goal - m.y) * 1e3:.1f} mm below the goal "
-                f"y_d = {run.y_goal:.4f} m: the slide cannot raise the bar"
-            )
-        redo = self.retoss(run, m, why)
-        if redo is not None:
-            return redo
-        left = self.tosses_left(run)
-        return self.abort_now(
-            m,
-            f"{why}, and no toss is left ({self.toss_allowance()})"
-            if left < 1 or not run.refusal
-            else f"{why}; no re-toss can reach it: {run.refusal}",
-        )
+        """At the end of the catch clamp: the next toss, a re-toss, an abort, or None (slide)."""
+        return tossing.after_catch(self, run, m)
 
     # ---- switching between the phases ------------------------------------------------------------
     @property
