@@ -33,7 +33,7 @@ from regrasp_common.variants import (
     replace_options,
 )
 from regrasp_control.core import clqr as clqr_mod
-from regrasp_control.core import fast_phases, tossing
+from regrasp_control.core import estimator_inputs, fast_phases, tossing
 from regrasp_control.core import transitions as transition_table
 from regrasp_control.core.arm_observer import ArmObserver
 from regrasp_control.core.controller_params import ControllerParams, fast_settings, jaw_force_limit
@@ -42,19 +42,16 @@ from regrasp_control.core.energy import (
     goal_energy,
     needs_toss,
 )
-from regrasp_control.core.estimator import AT_REST, NO_BIAS, OUTLIER_GATE, BarStateFilter
+from regrasp_control.core.estimator import OUTLIER_GATE, BarStateFilter
 from regrasp_control.core.fast_plan import FastSettings
 from regrasp_control.core.flight_phases import Catch, Flight
 from regrasp_control.core.friction import (
     G,
     clamp_force,
-    friction_force,
-    net_tangential_force,
 )
 from regrasp_control.core.hold_phase import Hold
 from regrasp_control.core.input_faults import gripper_input_fault, object_input_fault
 from regrasp_control.core.messages import (
-    CLAMPED,
     IN_FLIGHT,
     TERMINAL,
     TOSSING,
@@ -425,7 +422,7 @@ class RegraspController:
             run.sample = (m.object_stamp, m.y)
         if run.filter is None:
             cmd = handler(run, m)
-            self._estimate(run, m, m.y_dot, phase, cmd)
+            estimator_inputs.online_estimates(self.p, run, m, m.y_dot, phase, self._phase, cmd)
             return cmd
         if run.fast is not None:
             fast_phases.revise_filter_input(self, run)
@@ -433,8 +430,8 @@ class RegraspController:
             run.filter.update(m.object_stamp, m.y)
         y_f, y_dot_f = run.filter.estimate(m.t)
         cmd = handler(run, dataclasses.replace(m, y=y_f, y_dot=y_dot_f))
-        self._filter_input(run.filter, run, m, cmd, y_dot_f)
-        self._estimate(run, m, y_dot_f, phase, cmd)
+        estimator_inputs.filter_input(self.p, run.filter, run, m, cmd, y_dot_f, self._phase)
+        estimator_inputs.online_estimates(self.p, run, m, y_dot_f, phase, self._phase, cmd)
         if run.fast is not None:
             fast_phases.remember_input(self, run, m, cmd, y_dot_f)
         return cmd
@@ -473,39 +470,6 @@ class RegraspController:
         return lambda run, m: fast_handler(self, run, m)
 
     # ---- online estimates (core/online_estimation.py) --------------------------------------------
-    def _estimate(self, run: Run, m: Measurement, y_dot: float, phase: Phase, cmd: Command) -> None:
-        """Feed this step's camera sample and command to the nu/m and mu/m estimators.
-
-        nu/m: the sliding segments of the slide (the state filter's y_dot below
-        -recovery.min_slide_speed); mu/m: the slip onset at the start of each slide (the bar at
-        rest after the catch clamp until a camera sample shows it below where it was)."""
-        p = self.p
-        se, so = run.slide_est, run.slip_est
-        if se is None or so is None:
-            return
-        new = m.object_valid and math.isfinite(m.y) and m.object_stamp > run.last_sample
-        sliding_now = self._phase == Phase.SLIDE and phase == Phase.SLIDE
-        if se.segment_open and (not sliding_now or y_dot > -0.5 * p.min_slide_speed):
-            se.close_segment(m.t)
-            if not run.first_slide_estimate.known:
-                run.first_slide_estimate = se.estimate()
-        if new:
-            se.add_sample(m.object_stamp, m.y)
-            if sliding_now and not run.slid:
-                if math.isnan(run.rest_ref):
-                    run.rest_ref, run.rest_stamp = m.y, m.object_stamp
-                elif m.y < run.rest_ref - max(3.0 * p.object_state_noise, 2e-4):
-                    so.slipped(run.rest_stamp, m.object_stamp)
-                    run.slid = True
-                else:
-                    so.stuck(run.rest_stamp, m.object_stamp)
-                    run.rest_stamp = m.object_stamp
-            run.last_sample = m.object_stamp
-        if sliding_now and not se.segment_open and y_dot < -p.min_slide_speed:
-            se.open_segment(m.t)
-        se.set_input(m.t, cmd.normal_force, cmd.accel)
-        so.set_input(m.t, cmd.normal_force, cmd.accel)
-
     def nu_m_trusted(self) -> float | None:
         """nu/m from the slide once its relative sigma is below recovery.trust_sigma, else None."""
         run = self._run
@@ -544,50 +508,6 @@ class RegraspController:
     def toss_efficiency(self) -> float:
         run = self._run
         return run.efficiency.value if run is not None else 1.0
-
-    def _filter_input(
-        self, filt: BarStateFilter, run: Run, m: Measurement, cmd: Command, y_dot: float
-    ) -> None:
-        """Tell the state filter the joint's model acceleration u = (f + f_t)/m under this
-        command."""
-        p = self.p
-        if self._phase in TOSSING or not run.separated:
-            # held with the no-slip force (9) since the start: it sticks
-            run.t_separated = math.nan
-            filt.set_input(m.t, 0.0, AT_REST)
-            return
-        if math.isnan(run.t_separated):
-            run.t_separated, run.release_dv, run.release_open = m.t, 0.0, False
-        a = cmd.accel if run.arm is None else run.arm.accel_now(cmd.accel)
-        f_t = net_tangential_force(p.mass, a)
-        if self._phase in IN_FLIGHT and m.t - run.t_separated < p.jaw_delay:
-            # told to open, the jaws still hold it: the bar goes gripper.jaw_delay later (a filter
-            # that let it go at once ran ahead of it, 13 mm in 50 ms, and caught tosses early).
-            # What it would have gained were the jaws faster is kept for the end rules.
-            f = friction_force(p.f_min / p.nu, 1.0 if f_t > 0.0 else -1.0, f_t, p.mu, p.nu, 0.0)
-            run.release_dv += (f + f_t) / p.mass * p.control_period
-            filt.set_input(m.t, 0.0, AT_REST)
-            return
-        if self._phase in IN_FLIGHT and not run.release_open and p.jaw_delay > 0.0:
-            # the jaws are open by now, by the nominal delay; when they really let go the model
-            # only bounds: the next frames decide y and y_dot
-            run.release_open = True
-            dv = abs(run.release_dv)
-            filt.inflate_position(max(0.5 * dv * p.jaw_delay, math.sqrt(filt.r)))
-            filt.inflate_velocity(dv)
-        if self._phase not in CLAMPED:
-            run.clamped_at_rest = False
-        elif run.clamped_at_rest and abs(f_t) <= p.mu * cmd.normal_force:
-            # stopped under a clamp that holds it: it stays (camera noise must not set it moving)
-            filt.set_input(m.t, 0.0, AT_REST)
-            return
-        event = 0
-        if abs(y_dot) <= p.epsilon and abs(f_t) <= p.mu * cmd.normal_force:
-            if self._phase in CLAMPED:
-                run.clamped_at_rest = True  # clamped with a force that holds it: at rest, exactly
-            event = NO_BIAS  # the model says it sticks: y'' = 0, no model error
-        f = friction_force(cmd.normal_force, y_dot, f_t, p.mu, p.nu, p.epsilon)
-        filt.set_input(m.t, (f + f_t) / p.mass, event)
 
     # ---- the start of a regrasp: the plan of the toss --------------------------------------------
     def _begin(self, m: Measurement) -> Command:
