@@ -29,7 +29,7 @@ from regrasp_control.core.energy import (
     EnergyToss,
     RiseMonitor,
 )
-from regrasp_control.core.estimator import BarStateFilter
+from regrasp_control.core.estimator import OUTLIER_GATE, BarStateFilter
 from regrasp_control.core.messages import GRIPPER_REST_SPEED, Command, Measurement, Phase
 from regrasp_control.core.online_estimation import (
     UNKNOWN,
@@ -152,6 +152,53 @@ class Run:
         return self.clqr
 
 
+def start_run(
+    p: ControllerParams,
+    options: ControllerOptions,
+    gains: tuple[float, float],
+    m: Measurement,
+    y_goal: float,
+    offset: float,
+    arm: bool,
+) -> Run:
+    """A regrasp's memory at its start from m: its estimators, the arm observer (predict_arm;
+    `arm` False: the fast mode, which measures the arm itself), the state filter with the bar at
+    rest in the jaws (filter_state), the cLQR of the goal, and the catch point y'_d = y_d + lambda
+    kept inside the bar (near its end the offset shrinks)."""
+    run = Run(y_goal=y_goal, offset=offset, t_start=m.t, y_start=m.y)
+    run.efficiency.affine = options.learn_toss_loss
+    run.slide_est = SlideEstimator(p.object_state_noise, p.nu / p.mass)
+    run.slip_est = SlipOnsetEstimator()
+    if options.predict_arm and arm:
+        run.arm = ArmObserver(p.control_period)
+        run.arm.reset(m.gripper_velocity)
+        run.v_raw = m.gripper_velocity
+    if options.filter_state:
+        run.filter = filt = BarStateFilter(
+            p.object_state_noise,
+            p.filter_accel_noise,
+            p.filter_bias_noise,
+            gate=OUTLIER_GATE if options.reject_outliers else 0.0,
+        )
+        filt.start(m.object_stamp, m.y, 0.0)
+        filt.set_input(m.t, 0.0)
+    run.clqr = clqr_mod.ClippedLqr(
+        mass=p.mass,
+        k1=gains[0],
+        k2=gains[1],
+        y_goal=y_goal,
+        f_min=p.f_min,
+        mu=p.mu,
+        nu=p.nu,
+        epsilon=p.epsilon,
+        max_normal_force=p.max_normal_force,
+    )
+    run.y_catch = min(y_goal + offset, p.length - max(p.end_margin, 0.5 * (p.length - y_goal)))
+    run.y_catch = max(run.y_catch, y_goal)
+    run.y_final_catch = run.y_catch
+    return run
+
+
 class Switcher(Protocol):
     """What a phase may ask of the combined controller (state_machine.RegraspController)."""
 
@@ -225,6 +272,7 @@ __all__ = [
     "Switcher",
     "PhaseController",
     "accept_tolerance",
+    "start_run",
     "TIME_SLACK",
     "GRIPPER_REST_SPEED",
 ]

@@ -35,14 +35,12 @@ from regrasp_common.variants import (
 from regrasp_control.core import clqr as clqr_mod
 from regrasp_control.core import estimator_inputs, fast_phases, tossing
 from regrasp_control.core import transitions as transition_table
-from regrasp_control.core.arm_observer import ArmObserver
 from regrasp_control.core.controller_params import ControllerParams, fast_settings, jaw_force_limit
 from regrasp_control.core.energy import (
     energy,
     goal_energy,
     needs_toss,
 )
-from regrasp_control.core.estimator import OUTLIER_GATE, BarStateFilter
 from regrasp_control.core.fast_plan import FastSettings
 from regrasp_control.core.flight_phases import Catch, Flight
 from regrasp_control.core.friction import (
@@ -64,10 +62,8 @@ from regrasp_control.core.messages import (
 from regrasp_control.core.online_estimation import (
     UNKNOWN,
     Estimate,
-    SlideEstimator,
-    SlipOnsetEstimator,
 )
-from regrasp_control.core.phases import GRIPPER_REST_SPEED, PhaseController, Run
+from regrasp_control.core.phases import GRIPPER_REST_SPEED, PhaseController, Run, start_run
 from regrasp_control.core.slide_phase import Slide
 from regrasp_control.core.time_limit import TimeLimit
 from regrasp_control.core.toss_phases import EnergyPumping, Impulse
@@ -528,41 +524,10 @@ class RegraspController:
                 self.finish(m.t, Phase.ABORT, "no valid object state to start from")
             return self.terminal_hold(m)
         self._pending = None
-        run = self._run = Run(y_goal=y_goal, offset=offset, t_start=m.t, y_start=m.y)
-        run.efficiency.affine = self.options.learn_toss_loss
-        p = self.p
-        run.slide_est = SlideEstimator(p.object_state_noise, p.nu / p.mass)
-        run.slip_est = SlipOnsetEstimator()
-        if self.options.predict_arm and self.fast_settings is None:
-            run.arm = ArmObserver(p.control_period)
-            run.arm.reset(m.gripper_velocity)
-            run.v_raw = m.gripper_velocity
-        if self.options.filter_state:
-            # the jaws hold the bar: it is at rest relative to them
-            run.filter = filt = BarStateFilter(
-                p.object_state_noise,
-                p.filter_accel_noise,
-                p.filter_bias_noise,
-                gate=OUTLIER_GATE if self.options.reject_outliers else 0.0,
-            )
-            filt.start(m.object_stamp, m.y, 0.0)
-            filt.set_input(m.t, 0.0)
-        run.clqr = clqr_mod.ClippedLqr(
-            mass=p.mass,
-            k1=self.gains[0],
-            k2=self.gains[1],
-            y_goal=y_goal,
-            f_min=p.f_min,
-            mu=p.mu,
-            nu=p.nu,
-            epsilon=p.epsilon,
-            max_normal_force=p.max_normal_force,
+        run = self._run = start_run(
+            self.p, self.options, self.gains, m, y_goal, offset, arm=self.fast_settings is None
         )
-        # The catch point y'_d = y_d + lambda, kept inside the bar (near its end the offset
-        # shrinks).
-        run.y_catch = min(y_goal + offset, p.length - max(p.end_margin, 0.5 * (p.length - y_goal)))
-        run.y_catch = max(run.y_catch, y_goal)
-        run.y_final_catch = run.y_catch
+        p = self.p
         self.time_limit = p.time_limit(m.y, y_goal)
         if self.fast_settings is not None:
             y0 = m.y if run.filter is None else run.filter.estimate(m.t)[0]
