@@ -93,7 +93,7 @@ def test_tracking_lost_with_the_bar_in_flight_clamps_with_the_catch_force():
     least as hard as the catch, not only with the static holding force."""
     c = pump_with_a_limited_arm("regrasp", v_cap_fraction=0.995)
     assert c.phase == Phase.RELEASE_BRAKE
-    t0 = c._last_t
+    t0 = c.shell.last_t
     t = t0
     while t < t0 + 2 * P.tracking_timeout:
         t += DT

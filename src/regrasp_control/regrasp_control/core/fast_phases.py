@@ -47,7 +47,7 @@ if TYPE_CHECKING:
     from regrasp_control.core.controller_params import ControllerParams
 
 # The gripper's brake settles to rest with this time constant in control periods (see
-# state_machine.BRAKE_SETTLE_PERIODS: a dead-beat brake limit-cycles against the arm's delay).
+# safety_shell.BRAKE_SETTLE_PERIODS: a dead-beat brake limit-cycles against the arm's delay).
 SETTLE_PERIODS = 2.0
 # The hold's brake settles no faster than this many times the arm's nominal lag: the bar is clamped
 # and nothing hurries, and a quicker settle limit-cycles against an arm that answers late.

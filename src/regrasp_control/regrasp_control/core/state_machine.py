@@ -20,7 +20,6 @@ switches in regrasp_common.variants, its model of the world in core.controller_p
 
 from __future__ import annotations
 
-import collections
 import dataclasses
 import math
 from collections.abc import Callable
@@ -48,7 +47,6 @@ from regrasp_control.core.friction import (
     clamp_force,
 )
 from regrasp_control.core.hold_phase import Hold
-from regrasp_control.core.input_faults import gripper_input_fault, object_input_fault
 from regrasp_control.core.messages import (
     IN_FLIGHT,
     TERMINAL,
@@ -64,26 +62,10 @@ from regrasp_control.core.online_estimation import (
     Estimate,
 )
 from regrasp_control.core.phases import GRIPPER_REST_SPEED, PhaseController, Run, start_run
+from regrasp_control.core.safety_shell import SafetyShell
 from regrasp_control.core.slide_phase import Slide
 from regrasp_control.core.time_limit import TimeLimit
 from regrasp_control.core.toss_phases import EnergyPumping, Impulse
-
-# Braking settles the gripper's speed with this time constant, in control periods, once below the
-# braking limit. A dead-beat brake (one period) is at the edge of stability as soon as the arm
-# answers one period late (it does: command -> joint drive -> encoder), and its limit cycle shakes
-# the bar loose in the jaws; five periods are stable for up to two periods of delay.
-BRAKE_SETTLE_PERIODS = 5.0
-# On a late loop (a host that cannot keep up) the brake sees the gripper's speed late and its
-# command acts late: a = -v(t - tau) / settle is stable only for settle > 2 tau / pi. The loop's
-# delay tau is taken as twice the measurements' age on arrival (in and out), held at its peak and
-# forgotten at LOOP_AGE_FORGET s per s; the brake settles no faster than BRAKE_DELAY_FACTOR x age.
-# Without it a hold with 0.1 s of delay limit-cycles at the braking limit and shakes the bar out.
-BRAKE_DELAY_FACTOR = 4.0
-LOOP_AGE_FORGET = 0.2
-MAX_LOOP_AGE = 0.5  # s: an older stamp is a clock jump, not a delay to brake for
-# The terminal hold's clamp covers every acceleration commanded within the loop's round trip (the
-# arm may still be realising it while the jaws already get the hold's force), kept this long, s.
-ACCEL_MEMORY_S = 1.0
 
 
 def phase_controllers() -> dict[Phase, PhaseController]:
@@ -167,7 +149,7 @@ class RegraspController:
     @property
     def last_time(self) -> float:
         """Time of the newest step, s (-inf before the first)."""
-        return self._last_t
+        return self.shell.last_t
 
     @property
     def y_goal(self) -> float:
@@ -182,16 +164,9 @@ class RegraspController:
         self._outcome: Outcome | None = None
         self._run: Run | None = None
         self._pending: tuple[float, float] | None = None
-        self._last_t = -math.inf
-        self._last_stamp = -math.inf
-        self._last_valid_stamp = -math.inf
+        self.shell = SafetyShell(self.p)
         self._last_m: Measurement | None = None
         self._abort_request: str | None = None
-        # Least clamp of the safe hold: raised to the catch force when a fault ends a toss with the
-        # bar in flight (it may be sliding fast: the harder clamp stops it within a few cm).
-        self._hold_floor = 0.0
-        self._loop_age = 0.0  # peak-held age of the measurements on arrival, s
-        self._accels: collections.deque[tuple[float, float]] = collections.deque()  # (t, a sent)
 
     def check_goal(self, y_goal: float, offset: float | None = None) -> str:
         """Why this goal cannot be accepted (empty when it can): regrasp_common.goal's rule."""
@@ -214,7 +189,7 @@ class RegraspController:
         self._abort_request = reason or "aborted"
         if self._run is None and self._pending is None and self._phase not in TERMINAL:
             self.finish(
-                self._last_t if math.isfinite(self._last_t) else 0.0,
+                self.shell.last_t if math.isfinite(self.shell.last_t) else 0.0,
                 Phase.ABORT,
                 self._abort_request,
             )
@@ -247,18 +222,14 @@ class RegraspController:
         return nominal / lo if lo > 0.0 and lo < nominal else 1.0
 
     def brake_accel(self, v_w: float) -> float:
-        """Deceleration to rest within the braking limit, then a first-order settle to zero
-        speed."""
-        settle = max(
-            BRAKE_SETTLE_PERIODS * self.p.control_period, BRAKE_DELAY_FACTOR * self._loop_age
-        )
-        settle = max(settle, self.arm_delay)  # a late arm: settle no faster than it answers
-        return -math.copysign(min(self.p.brake_accel, abs(v_w) / settle), v_w)
+        """Deceleration to rest within the braking limit, then a first-order settle (the shell's,
+        no faster than the loop and the arm answer)."""
+        return self.shell.brake_accel(v_w, self.arm_delay)
 
     @property
     def last_accel(self) -> float:
         """The acceleration sent in the last period, m/s^2 (0 before the first)."""
-        return self._accels[-1][1] if self._accels else 0.0
+        return self.shell.last_accel
 
     @property
     def arm_delay(self) -> float:
@@ -270,22 +241,11 @@ class RegraspController:
             return run.arm.delay
         return self.p.arm_delay
 
-    def _round_trip(self) -> float:
-        """How long a command sent now may still be acting, s: the loop's delay both ways, the
-        arm's delay, the brake's settle periods."""
-        return 2.0 * self._loop_age + self.arm_delay + BRAKE_SETTLE_PERIODS * self.p.control_period
-
     def terminal_hold(self, m: Measurement | None = None, reason: str = "") -> Command:
         """The hold of IDLE, DONE, ABORT and of a fault: the safe hold, its clamp good also for
-        every acceleration commanded within the loop's round trip. On a late loop the accelerations
-        and the forces reach the arm and the jaws late apart: a clamp for the brake alone while the
-        arm still realises the toss lets the bar slip."""
-        now = m.t if m is not None and math.isfinite(m.t) else self._last_t
-        since = now - self._round_trip()
-        recent = (a for t, a in self._accels if t >= since)
-        worst = max(recent, key=lambda a: abs(a + G), default=0.0)
-        p = self.p
-        floor = clamp_force(p.mass, worst, p.mu, max(p.hold_safety_factor, 1.0))
+        every acceleration commanded within the loop's round trip (core/safety_shell.py)."""
+        now = m.t if m is not None and math.isfinite(m.t) else self.shell.last_t
+        floor = self.shell.terminal_floor(now, self.arm_delay)
         return self.safe_hold_command(m, reason, floor=floor)
 
     def command(
@@ -317,18 +277,8 @@ class RegraspController:
         """Arm brakes to rest, jaws clamp with the safety-factored holding force (never below the
         static one, nor below `floor`)."""
         v_w = m.gripper_velocity if m is not None and math.isfinite(m.gripper_velocity) else 0.0
-        a = self.brake_accel(v_w)
-        p, safety = self.p, max(self.p.hold_safety_factor, 1.0)
-        f_static = clamp_force(p.mass, 0.0, p.mu, safety)
-        f_n = clamp_force(
-            p.mass,
-            a,
-            p.mu,
-            safety,
-            floor=max(f_static, self._hold_floor, floor),
-            ceiling=p.max_normal_force,
-        )
-        return self.command(m, a, f_n, p.mass * (G + a), reason=reason)
+        a, f_n, f = self.shell.safe_hold(v_w, self.arm_delay, floor)
+        return self.command(m, a, f_n, f, reason=reason)
 
     def held_command(self, a: float, m: Measurement, run: Run) -> Command:
         """The toss's command: a within gripper.max_accel, the bar held with the no-slip force (9);
@@ -354,30 +304,20 @@ class RegraspController:
 
     # ---- the step --------------------------------------------------------------------------------
     def step(self, m: Measurement) -> Command:
-        if math.isfinite(m.age):
-            forget = LOOP_AGE_FORGET * self.p.control_period
-            self._loop_age = max(min(m.age, MAX_LOOP_AGE), self._loop_age - forget, 0.0)
+        self.shell.arrived(m)
         cmd = self._step(m)
-        if math.isfinite(m.t) and math.isfinite(cmd.accel):
-            self._accels.append((m.t, cmd.accel))
-            while self._accels and self._accels[0][0] < m.t - ACCEL_MEMORY_S:
-                self._accels.popleft()
+        self.shell.sent(m.t, cmd.accel)
         return cmd
 
     def _step(self, m: Measurement) -> Command:
-        fault = self._input_fault(m)
+        fault = self.shell.input_fault(m)
         if (
             fault
             and (self._run is not None or self._pending is not None)
             and self._phase not in TERMINAL
         ):
-            self.finish(m.t if math.isfinite(m.t) else self._last_t, Phase.ABORT, fault)
-        if math.isfinite(m.t):
-            self._last_t = max(self._last_t, m.t)
-        if m.object_valid and math.isfinite(m.object_stamp) and not fault:
-            self._last_stamp = max(self._last_stamp, m.object_stamp)
-            if math.isfinite(m.y) and math.isfinite(m.y_dot):
-                self._last_valid_stamp = max(self._last_valid_stamp, m.object_stamp)
+            self.finish(m.t if math.isfinite(m.t) else self.shell.last_t, Phase.ABORT, fault)
+        self.shell.taken(m, fault)
         if fault:
             return self.terminal_hold(m)
         self._last_m = m
@@ -444,7 +384,7 @@ class RegraspController:
             return self._begin(m)
         if self._run is None:
             return self.terminal_hold(m)  # IDLE: hold the bar, keep the arm at rest
-        stale = m.t - self._last_valid_stamp
+        stale = self.shell.stale_for(m.t)
         if stale > self.p.tracking_timeout:
             return self.abort_now(
                 m,
@@ -627,20 +567,13 @@ class RegraspController:
 
     def finish(self, t: float, target: Phase, reason: str) -> None:
         if target == Phase.ABORT and self._phase in IN_FLIGHT + (Phase.CATCH,):
-            self._hold_floor = self.p.catch_force
+            self.shell.hold_floor = self.p.catch_force
         self.go(t, target, reason)
         y = self._last_m.y if self._last_m is not None else math.nan
         self._outcome = Outcome(success=target == Phase.DONE, phase=target, reason=reason, t=t, y=y)
         self._abort_request = None
 
     # ---- helpers ---------------------------------------------------------------------------------
-    def _input_fault(self, m: Measurement) -> str:
-        return gripper_input_fault(
-            m.t, m.gripper_height, m.gripper_velocity, self._last_t
-        ) or object_input_fault(
-            m.object_valid, m.y, m.y_dot, m.object_stamp, self._last_stamp, now=m.t
-        )
-
     def _energy_of(self, m: Measurement | None) -> float:
         if m is None or not (math.isfinite(m.y) and math.isfinite(m.y_dot)):
             return math.nan
@@ -670,5 +603,4 @@ __all__ = [
     "jaw_force_limit",
     "RegraspController",
     "GRIPPER_REST_SPEED",
-    "BRAKE_SETTLE_PERIODS",
 ]
