@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -9,6 +10,7 @@ import pytest
 
 from regrasp_bringup.model_runner import SensorModel, run_regrasp
 from regrasp_common.config import ConfigError, load_config, with_overrides
+from regrasp_common.variants import PRESETS, replace_options
 from regrasp_control.core.controller_params import ControllerParams, fast_settings
 from regrasp_control.core.fast_plan import catch_offset, flight_friction_accel, plan_toss
 from regrasp_control.core.friction import G
@@ -140,6 +142,10 @@ def test_fast_mode_refuses_the_paper_variant_and_bad_modes():
     params = ControllerParams.from_config(fast_cfg())
     with pytest.raises(ValueError, match="fast runs the regrasp or open_loop"):
         RegraspController(params, "paper")
+
+    unfiltered = replace_options(PRESETS["regrasp"], filter_state=False)
+    with pytest.raises(ValueError, match="needs the state filter"):
+        RegraspController(params, unfiltered)
     with pytest.raises(ConfigError, match="fast.accel_limit"):
         fast_cfg(**{"fast.accel_limit": 500.0})
 
@@ -295,3 +301,11 @@ def test_a_toss_that_does_not_rise_is_caught_not_let_slide_out_of_the_jaws():
     )
     assert not r.dropped, r.reason
     assert not r.success and "below the goal" in r.reason, r.reason
+
+
+def test_the_fast_settings_name_a_missing_section():
+    cfg = fast_cfg()
+    for section in ("gripper", "clqr"):
+        bare = dataclasses.replace(cfg, **{section: None})
+        with pytest.raises(ValueError, match=f"config section '{section}'"):
+            fast_settings(bare)

@@ -79,9 +79,7 @@ class ControllerParams:
 
     @classmethod
     def from_config(cls, cfg: RegraspConfig) -> "ControllerParams":
-        for name in ("energy", "catch", "clqr", "gripper", "loop", "supervision", "camera"):
-            if getattr(cfg, name) is None:
-                raise ValueError(f"the controller needs the config section '{name}'")
+        _require(cfg, "energy", "catch", "clqr", "gripper", "loop", "supervision", "camera")
         # checked above (mypy cannot follow the getattr loop): the casts drop their None
         e, c, q, g, lp, s = (
             cast("Energy", cfg.energy),
@@ -161,12 +159,20 @@ class ControllerParams:
         )
 
 
+def _require(cfg: RegraspConfig, *sections: str) -> None:
+    """ValueError naming the first of `sections` the config lacks."""
+    for name in sections:
+        if getattr(cfg, name, None) is None:
+            raise ValueError(f"the controller needs the config section '{name}'")
+
+
 def jaw_force_limit(cfg: RegraspConfig) -> float:
     """The largest f_N the jaws' actuators give: 2 tau_max / lever arm of the `jaws` section (its
     defaults where the file has none) when the config has real jaws (a simulator's or a hardware
     gripper's), else gripper.max_normal_force."""
     if getattr(cfg, "sim", None) is None and getattr(cfg, "hardware", None) is None:
-        return cast("Gripper", cfg.gripper).max_normal_force  # a controller's config has one
+        _require(cfg, "gripper")
+        return cast("Gripper", cfg.gripper).max_normal_force
     jaws = getattr(cfg, "jaws", None) or Jaws()
     return normal_force_of(jaws.torque_limit, jaws.lever_arm)
 
@@ -174,7 +180,7 @@ def jaw_force_limit(cfg: RegraspConfig) -> float:
 def fast_settings(cfg: RegraspConfig) -> FastSettings:
     """Section `fast` resolved against the others (0 means: the value of the section named)."""
     f = getattr(cfg, "fast", None) or Fast()
-    # a controller's config (from_config checks that these sections are there)
+    _require(cfg, "gripper", "clqr")
     g, q, fr = cast("Gripper", cfg.gripper), cast("Clqr", cfg.clqr), cfg.friction
     return FastSettings(
         accel_limit=f.accel_limit or g.brake_accel,

@@ -114,6 +114,8 @@ class RegraspController:
                     f"controller.mode = fast runs the regrasp or open_loop variant, not "
                     f"{self.options.name!r}"
                 )
+            if not self.options.filter_state:  # its catch and stop are judged on the filter
+                raise ValueError("controller.mode = fast needs the state filter (filter_state)")
             self.fast_settings = params.fast
         elif params.mode != "paper":
             raise ValueError(f"controller.mode = {params.mode!r} is not one of paper, fast")
