@@ -164,7 +164,7 @@ def test_a_clamped_bar_is_watched_until_its_estimate_is_clear_of_the_bounds():
     import dataclasses
     from types import SimpleNamespace
 
-    from regrasp_control.core.fast_phases import confirmed
+    from regrasp_control.core.fast_run import confirmed
 
     s = dataclasses.replace(
         fast_settings(fast_cfg()), settle_frames=2, confirm_sigmas=2.0, max_settle_frames=20

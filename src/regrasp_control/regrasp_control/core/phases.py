@@ -39,8 +39,8 @@ from regrasp_control.core.online_estimation import (
 )
 from regrasp_control.core.toss_plan import TossEfficiency, TossRecord
 
-if TYPE_CHECKING:  # fast_phases imports this module
-    from regrasp_control.core.fast_phases import FastRun
+if TYPE_CHECKING:
+    from regrasp_control.core.fast_run import FastRun
 
 # Floating-point slack on phase durations that are whole control periods.
 TIME_SLACK = 1e-9

@@ -32,7 +32,7 @@ from regrasp_common.variants import (
     replace_options,
 )
 from regrasp_control.core import clqr as clqr_mod
-from regrasp_control.core import estimator_inputs, fast_phases, tossing
+from regrasp_control.core import estimator_inputs, fast_phases, fast_run, tossing
 from regrasp_control.core import transitions as transition_table
 from regrasp_control.core.controller_params import ControllerParams, fast_settings, jaw_force_limit
 from regrasp_control.core.energy import (
@@ -363,7 +363,7 @@ class RegraspController:
             estimator_inputs.online_estimates(self.p, run, m, m.y_dot, phase, self._phase, cmd)
             return cmd
         if run.fast is not None:
-            fast_phases.revise_filter_input(self, run)
+            fast_run.revise_filter_input(self, run)
         if m.object_valid:
             run.filter.update(m.object_stamp, m.y)
         y_f, y_dot_f = run.filter.estimate(m.t)
@@ -371,7 +371,7 @@ class RegraspController:
         estimator_inputs.filter_input(self.p, run.filter, run, m, cmd, y_dot_f, self._phase)
         estimator_inputs.online_estimates(self.p, run, m, y_dot_f, phase, self._phase, cmd)
         if run.fast is not None:
-            fast_phases.remember_input(self, run, m, cmd, y_dot_f)
+            fast_run.remember_input(self, run, m, cmd, y_dot_f)
         return cmd
 
     def _shell(self, m: Measurement) -> Command | None:
@@ -404,7 +404,7 @@ class RegraspController:
             controller = self.phases[phase]
             return lambda run, m: controller.command(self, run, m)
         fast_handler = fast_phases.HANDLERS[phase]
-        fast_phases.measure_arm(run, m)
+        fast_run.measure_arm(run, m)
         return lambda run, m: fast_handler(self, run, m)
 
     # ---- online estimates (core/online_estimation.py) --------------------------------------------
