@@ -33,7 +33,6 @@ from regrasp_common.variants import (
 )
 from regrasp_control.core import clqr as clqr_mod
 from regrasp_control.core import estimator_inputs, fast_phases, fast_run, tossing
-from regrasp_control.core import transitions as transition_table
 from regrasp_control.core.controller_params import ControllerParams, fast_settings, jaw_force_limit
 from regrasp_control.core.energy import (
     energy,
@@ -47,6 +46,7 @@ from regrasp_control.core.friction import (
     clamp_force,
 )
 from regrasp_control.core.hold_phase import Hold
+from regrasp_control.core.kernel import PhaseKernel
 from regrasp_control.core.messages import (
     IN_FLIGHT,
     TERMINAL,
@@ -82,7 +82,7 @@ def phase_controllers() -> dict[Phase, PhaseController]:
     return {h.phase: h for h in handlers}
 
 
-class RegraspController:
+class RegraspController(PhaseKernel):
     """The supervisor's brain: call `start(y_goal)`, then `step(measurement)` once per control
     period."""
 
@@ -120,25 +120,10 @@ class RegraspController:
         elif params.mode != "paper":
             raise ValueError(f"controller.mode = {params.mode!r} is not one of paper, fast")
         self.time_limit: TimeLimit | None = None  # of the regrasp started last
-        self.transitions: list[Transition] = []
-        # transitions the table (core/transitions.py) refused: a bug; each ended in ABORT
-        self.undeclared: list[Transition] = []
+        PhaseKernel.__init__(self)
         self.reset()
 
     # ---- public state ----------------------------------------------------------------------------
-    @property
-    def phase(self) -> Phase:
-        return self._phase
-
-    @property
-    def outcome(self) -> Outcome | None:
-        """Set once the regrasp has ended (DONE or ABORT), else None."""
-        return self._outcome
-
-    @property
-    def reason(self) -> str:
-        return self._reason
-
     @property
     def active(self) -> bool:
         return self._run is not None and self._phase not in TERMINAL
@@ -160,10 +145,7 @@ class RegraspController:
     # ---- commands from outside -------------------------------------------------------------------
     def reset(self) -> None:
         """Back to IDLE with no regrasp (the bar is held where it is)."""
-        self._phase = Phase.IDLE
-        self._reason = "reset"
-        self._phase_since = -math.inf
-        self._outcome: Outcome | None = None
+        self.reset_phase()
         self._run: Run | None = None
         self._pending: tuple[float, float] | None = None
         self.shell = SafetyShell(self.p)
@@ -503,14 +485,6 @@ class RegraspController:
         return tossing.after_catch(self, run, m)
 
     # ---- switching between the phases ------------------------------------------------------------
-    @property
-    def phase_since(self) -> float:
-        """When the current phase was entered (the controller's clock), s."""
-        return self._phase_since
-
-    def time_in_phase(self, m: Measurement) -> float:
-        return m.t - self._phase_since
-
     def set_flight_veto(self, reason: str) -> None:
         """Non-empty: the gripper's link may not last a flight (the Dynamixel driver's recent bus
         health: failed cycles, slow cycles), so no toss is released: the release aborts into the
@@ -545,35 +519,14 @@ class RegraspController:
         self.finish(m.t, Phase.ABORT, reason)
         return self.terminal_hold(m)
 
-    def go(self, t: float, target: Phase, reason: str) -> None:
-        """Switch to `target` if the table (core/transitions.py) holds the transition; else
-        record it in `undeclared` and end the regrasp in ABORT (the safe hold) instead."""
-        source = self._phase
-        last = self.transitions[-1] if self.transitions else None
-        same_period = last is not None and last.t == t and last.target == source
-        if not transition_table.allowed(source, target, same_period):
-            self.undeclared.append(Transition(t=t, source=source, target=target, reason=reason))
-            if target != Phase.ABORT:
-                when = " in the period it was entered" if same_period else ""
-                self.finish(
-                    t,
-                    Phase.ABORT,
-                    f"undeclared transition {source.name} -> {target.name}{when} ({reason}): "
-                    "not in the controller's table, a controller bug; the bar stays clamped",
-                )
-                return
-        self.transitions.append(Transition(t=t, source=source, target=target, reason=reason))
-        self._phase = target
-        self._phase_since = t
-        self._reason = reason
-
     def finish(self, t: float, target: Phase, reason: str) -> None:
         if target == Phase.ABORT and self._phase in IN_FLIGHT + (Phase.CATCH,):
             self.shell.hold_floor = self.p.catch_force
-        self.go(t, target, reason)
-        y = self._last_m.y if self._last_m is not None else math.nan
-        self._outcome = Outcome(success=target == Phase.DONE, phase=target, reason=reason, t=t, y=y)
+        super().finish(t, target, reason)
         self._abort_request = None
+
+    def final_y(self) -> float:
+        return self._last_m.y if self._last_m is not None else math.nan
 
     # ---- helpers ---------------------------------------------------------------------------------
     def _energy_of(self, m: Measurement | None) -> float:
