@@ -83,6 +83,16 @@ def test_the_variants_take_only_declared_transitions(name):
     assert len(seen) >= 6, seen  # the draws did exercise the table
 
 
+def test_fast_mode_from_a_start_on_the_goal_holds_at_once():
+    """A downward goal within the accept bound of the start: the fast mode's slide holds from
+    IDLE (two draws of model_fast's 1000 refused it before the table had the rule)."""
+    r = run_regrasp(
+        CONFIGS["fast"], 0.22256951343980386, 0.2225094067306164, seed=442, record=False
+    )
+    assert not r.undeclared, r.undeclared
+    assert ("IDLE", "HOLD") in {(t["from"], t["to"]) for t in r.transitions}
+
+
 def test_docs_control_draws_this_table():
     text = (ROOT / "docs" / "control.md").read_text()
     start = text.index(tt.DOC_BEGIN) + len(tt.DOC_BEGIN) + 1

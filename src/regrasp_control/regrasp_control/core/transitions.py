@@ -31,6 +31,7 @@ P = Phase
 RULES: tuple[Rule, ...] = (
     Rule(P.IDLE, P.IMPULSE, "a goal above the start: the toss's plan"),
     Rule(P.IDLE, P.SLIDE, "a goal not above the start: no toss"),
+    Rule(P.IDLE, P.HOLD, "fast: the start already on the goal"),
     Rule(P.IMPULSE, P.ENERGY_PUMPING, "impulse done (and the gripper rises)"),
     Rule(P.IMPULSE, P.RELEASE_BRAKE, "open-loop or fast push: release speed reached"),
     Rule(P.ENERGY_PUMPING, P.RELEASE_BRAKE, "E at E'_d, or a stalled rise near it"),
