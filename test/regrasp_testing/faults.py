@@ -228,7 +228,7 @@ class FaultRig:
 def last_object_state(rig: FaultRig):
     """A copy of the newest object state the supervisor has (a copy: injections must not edit
     it)."""
-    return copy.deepcopy(rig.s.graph.nodes["supervisor"].object_state)
+    return copy.deepcopy(rig.s.graph.nodes["supervisor"].object_states.newest)
 
 
 def assert_safe_hold(

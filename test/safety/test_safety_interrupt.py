@@ -64,3 +64,24 @@ def test_outside_a_spin_the_signal_is_a_keyboardinterrupt_at_once(interrupt):
         os.kill(os.getpid(), signal.SIGINT)
         sum(range(1000))
     assert interrupt.signal == signal.SIGINT and not interrupt.pending
+
+
+def test_a_ctrl_c_that_c_code_turned_into_another_error_is_exit_130(interrupt, monkeypatch):
+    """A SIGINT inside an extension module's import can surface as ImportError or SystemError
+    (seen with rclpy's at 0.3 s into `regrasp bringup`): the command still ends as interrupted,
+    with no traceback; without a signal the same error is raised (a real fault)."""
+    from regrasp_bringup import cli
+
+    def failing_import(argv):
+        raise ImportError("initialization of _rclpy_pybind11 raised unreported exception")
+
+    monkeypatch.setattr(cli, "_main", failing_import)
+    with pytest.raises(ImportError):
+        cli.main(["bringup"])
+
+    def interrupted_import(argv):
+        interrupt.signal = signal.SIGINT  # the handler ran inside the C code
+        raise ImportError("initialization of _rclpy_pybind11 raised unreported exception")
+
+    monkeypatch.setattr(cli, "_main", interrupted_import)
+    assert cli.main(["bringup"]) == cli.EXIT_INTERRUPTED

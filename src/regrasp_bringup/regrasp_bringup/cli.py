@@ -69,6 +69,12 @@ def main(argv: list[str] | None = None) -> int:
         code = _main(argv)
     except KeyboardInterrupt:
         return EXIT_INTERRUPTED
+    except Exception:
+        # A Ctrl-C that landed in C code (an extension module's import: rclpy's) can come out as
+        # another error; it is still the user's Ctrl-C, not a fault to print a traceback for.
+        if INTERRUPT:
+            return EXIT_INTERRUPTED
+        raise
     return EXIT_INTERRUPTED if INTERRUPT else code
 
 

@@ -29,6 +29,13 @@ TOLD = "+-33 % camera latency, +-2 % camera rate, the arm's and the jaws' tolera
 PLOTS = ("plots/error_distribution.png", "plots/error_vs_start_goal.png")
 
 
+def real_sweep(n: str, *rest: str, plant: str = "") -> tuple[str, ...]:
+    """`regrasp sweep` of the real file's campaign (REAL, SEED, REAL_MISMATCH) with n draws."""
+    where = ("--plant", plant) if plant else ()
+    head = ("sweep", "--config", REAL, *where, "--n", n, "--seed", SEED)
+    return (*head, "--mismatch", REAL_MISMATCH, *rest)
+
+
 def _sweep_collect(out: Path) -> dict:
     return compact_sweep(json.loads((out / "summary.json").read_text()))
 
@@ -43,16 +50,8 @@ register(
         f"+-30 % mass, +-20 % mu and nu, {TOLD}, {MODEL_N} draws, every controller variant on the "
         "same draws",
         commands=(
-            (
-                "sweep",
-                "--config",
-                REAL,
-                "--n",
+            real_sweep(
                 MODEL_N,
-                "--seed",
-                SEED,
-                "--mismatch",
-                REAL_MISMATCH,
                 "--workers",
                 "2",
                 "--quiet",
@@ -113,16 +112,8 @@ def _estimate_table(s: dict) -> str:
     return head + "\n".join(lines)
 
 
-ESTIMATE_BASE = (
-    "sweep",
-    "--config",
-    REAL,
-    "--n",
+ESTIMATE_BASE = real_sweep(
     MODEL_N,
-    "--seed",
-    SEED,
-    "--mismatch",
-    REAL_MISMATCH,
     "--controllers",
     "regrasp",
     "--workers",
@@ -237,16 +228,8 @@ register(
         f"{TOLD}, "
         f"{ONE_AT_A_TIME_N} draws per row: no imperfection, each part's alone, all",
         commands=tuple(
-            (
-                "sweep",
-                "--config",
-                REAL,
-                "--n",
+            real_sweep(
                 ONE_AT_A_TIME_N,
-                "--seed",
-                SEED,
-                "--mismatch",
-                REAL_MISMATCH,
                 "--workers",
                 "2",
                 "--quiet",
@@ -273,23 +256,14 @@ register(
         f"config/manipulator_h_real.yaml, +-30 % mass, +-20 % mu and nu, {TOLD}, {SIM_N} draws, "
         "regrasp",
         commands=(
-            (
-                "sweep",
-                "--config",
-                REAL,
-                "--plant",
-                "sim",
-                "--n",
+            real_sweep(
                 SIM_N,
-                "--seed",
-                SEED,
-                "--mismatch",
-                REAL_MISMATCH,
                 "--workers",
                 "2",
                 "--quiet",
                 "--out",
                 "{out}",
+                plant="sim",
             ),
         ),
         collect=_sweep_collect,

@@ -4,9 +4,10 @@ Every /regrasp/gripper_state message (one per control period, from the arm contr
 control step with the newest /regrasp/object_state (from the tracker, at the camera's rate): it
 publishes the gripper's vertical acceleration command (/regrasp/gripper_accel_cmd), the normal force
 command (/regrasp/normal_force_cmd) and what it decided (/regrasp/status). Between goals it holds
-the bar (the state machine's safe hold). It serves the Regrasp action on /regrasp/regrasp: a goal
-outside [0, L] or not finite is aborted at once with the reason in the result (an action server's
-plain rejection cannot carry one); a cancel ends in a hold.
+the bar (the state machine's safe hold). It serves the Regrasp action on /regrasp/regrasp
+(regrasp_action.py): a goal outside [0, L] or not finite is aborted at once with the reason in the
+result; a cancel ends in a hold. The pairing of the two streams is object_states.py's, the status
+message supervisor_status.py's.
 
 Faults end in a safe hold and an aborted goal with the reason: tracking invalid or stale (the
 state machine's supervision.tracking_timeout), object states out of order or from the future,
@@ -21,13 +22,10 @@ from __future__ import annotations
 
 import math
 import time
-from collections import deque
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
-from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import AccelStamped
-from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.node import Node
 from std_msgs.msg import Header
 
@@ -39,7 +37,7 @@ from regrasp_common.params import declare_config, declare_parameters
 from regrasp_common.sections.control import expected_object_age
 from regrasp_common.spec import spec
 from regrasp_common.stamps import now_seconds, stamp_seconds, wall_stamp
-from regrasp_common.throttle import Repeats, Throttle
+from regrasp_common.throttle import Repeats
 from regrasp_control.core import (
     PRESETS,
     ControllerParams,
@@ -49,15 +47,14 @@ from regrasp_control.core import (
     controller_options,
 )
 from regrasp_control.core.input_faults import (
-    CLOCK_SKEW_S,
     FUTURE,
-    PAIRING_SLACK_S,
-    object_input_fault,
 )
 from regrasp_control.core.messages import blind_measurement
 from regrasp_control.core.state_machine import replace_options
 from regrasp_control.core.watchdog import ON_TIME_PERIODS, Silence, SilenceWatchdog
-from regrasp_interfaces.action import Regrasp
+from regrasp_control.object_states import ObjectStates, object_state_fault
+from regrasp_control.regrasp_action import RegraspAction
+from regrasp_control.supervisor_status import status_message
 from regrasp_interfaces.msg import (
     GripperDriverStatus,
     GripperState,
@@ -82,36 +79,10 @@ CONFIG_SECTIONS = (
     "camera",
 )
 WORLD_FRAME = "world"
-# The Regrasp action's feedback goes out at most this often (wall time); a new phase at once.
-FEEDBACK_MAX_RATE_HZ = 50.0
 # Slack on the camera schedule's oldest object state before a control step counts it as stale (s).
 STALE_SLACK_S = 5e-4
-# Object states kept to pair a gripper state with the newest one not newer than it: the camera and
-# the arm are separate streams, so on a wall clock an image can arrive before the gripper state of
-# an earlier period (a few periods' worth is plenty; older ones are stale anyway).
-OBJECT_HISTORY = 16
 # Repeated per-period events (skipped gripper states) are reported at most this often, counted.
 REPORT_PERIOD_S = 1.0
-ZERO_TIME = TimeMsg()
-
-
-def object_state_fault(
-    msg: ObjectState, previous: ObjectState | None, now: float = math.inf
-) -> str:
-    """Why this object state is a fault on its own as it arrives (empty when it is not): the
-    state machine's check (core/input_faults.py) against the one it follows and the node's clock
-    `now` (s)."""
-    t = stamp_seconds(msg.header.stamp)
-    return object_input_fault(
-        msg.valid,
-        msg.y,
-        msg.y_dot,
-        t,
-        stamp_seconds(previous.header.stamp) if previous is not None else -math.inf,
-        now=now if now > 0.0 else math.inf,
-        slack=CLOCK_SKEW_S,
-        now_is="the clock: the tracker's (camera's) clock is wrong",
-    )
 
 
 def _timeout(description: str):
@@ -143,34 +114,36 @@ class SupervisorParameters:
     )
 
 
+def make_controller(cfg, own: SupervisorParameters) -> RegraspController:
+    """The state machine of the config's model and the variant the parameters name (the config's
+    controller.variant when they name none); a bad one is a ConfigError."""
+    variant = own.controller_variant or (
+        cfg.controller.variant if cfg.controller is not None else "regrasp"
+    )
+    try:
+        options = controller_options(variant)
+        if own.compensate_toss_loss:
+            options = replace_options(
+                options, compensate_toss_loss=own.compensate_toss_loss == "true"
+            )
+        return RegraspController(ControllerParams.from_config(cfg), options)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from exc
+
+
 class SupervisorNode(Node):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
         self.cfg = declare_config(self, CONFIG_SECTIONS)
-        variant_default = (
-            self.cfg.controller.variant if self.cfg.controller is not None else "regrasp"
-        )
         own = declare_parameters(self, SupervisorParameters)
         self.driver_status_timeout = own.gripper_driver_timeout
         self.gripper_state_timeout = own.gripper_state_timeout
-        variant = own.controller_variant or variant_default
-        compensate = own.compensate_toss_loss
-        try:
-            options = controller_options(variant)
-            if compensate:
-                options = replace_options(options, compensate_toss_loss=compensate == "true")
-            self.controller = RegraspController(ControllerParams.from_config(self.cfg), options)
-        except ValueError as exc:
-            raise ConfigError(str(exc)) from exc
-        self.object_state: ObjectState | None = None  # the newest one
-        self._object_states: deque[ObjectState] = deque(maxlen=OBJECT_HISTORY)
-        self._used_object_stamp = -math.inf  # the object state the last step used
-        self._last_step_stamp = -math.inf  # the gripper state of the last step
+        self.controller = make_controller(self.cfg, own)
+        self.object_states = ObjectStates()
         self.skipped = Repeats(REPORT_PERIOD_S)  # gripper states that were no step
         self.last_driver_t = -math.inf
         self.last_command = None
         self._last_force_stamp = None  # header stamp of the last command's step
-        self.goal_handle = None
 
         self.accel_pub = self.create_publisher(AccelStamped, topics.GRIPPER_ACCEL_CMD, qos.CONTROL)
         self.force_pub = self.create_publisher(
@@ -189,20 +162,7 @@ class SupervisorNode(Node):
             GripperDriverStatus, topics.GRIPPER_DRIVER_STATUS, self.on_driver_status, qos.CONTROL
         )
         self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self.on_diagnostics, 10)
-        # A deferred goal (rclpy's handle_accepted_callback): accepted, the regrasp runs in the
-        # control steps, and the goal is executed, with its result, once the outcome is known.
-        # An execute callback awaiting a Future would busy-spin this executor for the length of
-        # the regrasp (rclpy 7 re-queues a pending task at once: ros2/rclpy#1405), a whole core
-        # in real time. The goal's status reads ACCEPTED while the regrasp runs.
-        self.action_server = ActionServer(
-            self,
-            Regrasp,
-            topics.REGRASP_ACTION,
-            self._no_outcome,
-            goal_callback=self.on_goal,
-            cancel_callback=self.on_cancel,
-            handle_accepted_callback=self.on_accepted,
-        )
+        self.action = RegraspAction(self, self.controller)
         self.control_period = self.controller.p.control_period
         # An object state older than this at a control step came late or a frame was lost.
         self.stale_age = expected_object_age(self.cfg.loop, self.cfg.camera) + STALE_SLACK_S
@@ -215,80 +175,39 @@ class SupervisorNode(Node):
         self.watchdog = self.create_timer(
             self.control_period * (1.0 if self._sim_time else ON_TIME_PERIODS), self.on_watchdog
         )
-        self.feedback_throttle = Throttle(FEEDBACK_MAX_RATE_HZ)
-        self._feedback_phase = None
         self.diagnostics = NodeDiagnostics(self)
         self.diagnostics.add("regrasp", self.status)
+        k = self.controller.gains
         self.get_logger().info(
-            f"controller '{variant}', cLQR gains K = ({self.controller.gains[0]:.2f}, "
-            f"{self.controller.gains[1]:.2f})"
+            f"controller '{self.controller.options.name}', cLQR gains K = ({k[0]:.2f}, {k[1]:.2f})"
         )
 
     # ---- inputs ------------------------------------------------------------------------------
     def destroy_node(self):
         # rclpy's destroy_node leaves actions be, and a live action server keeps the node, with
         # its topics, on the domain after its context is shut down.
-        self.action_server.destroy()
+        self.action.destroy()
         return super().destroy_node()
 
     def on_object_state(self, msg: ObjectState) -> None:
         # Kept as it comes: an out-of-order or non-finite one reaches the state machine, which
         # aborts. Checked here as well, because the newest one may replace it before the next
         # control step.
-        why = object_state_fault(msg, self.object_state, now_seconds(self))
-        if why.startswith(FUTURE):
-            # Not kept: every gripper state would look late next to it (and the arm controller
-            # would be blamed for the silence that follows).
-            self.get_logger().error(f"bad object state: {why}", throttle_duration_sec=1.0)
-            if self.controller.active:
-                self.controller.abort(why)
-            return
+        why = object_state_fault(msg, self.object_states.newest, now_seconds(self))
         if why:
             self.get_logger().error(f"bad object state: {why}", throttle_duration_sec=1.0)
             if self.controller.active:
                 self.controller.abort(why)
-            # out of order or non-finite: the next step takes it as it is (the state machine
-            # aborts on it), so it replaces the history
-            self._object_states.clear()
-        self.object_state = msg
-        self._object_states.append(msg)
-
-    def _object_state_for(self, t: float) -> ObjectState | None:
-        """The newest object state stamped at or before the gripper state's time `t` (the
-        measurement pairs two streams by their stamps); the newest one when every kept one is
-        newer (the step then judges it)."""
-        for o in reversed(self._object_states):
-            if stamp_seconds(o.header.stamp) <= t + PAIRING_SLACK_S:
-                return o
-        return self.object_state
-
-    def _measurement(self, msg: GripperState) -> Measurement:
-        t = stamp_seconds(msg.header.stamp)
-        age = now_seconds(self) - t
-        o = self._object_state_for(t)
-        if o is None:
-            return replace(blind_measurement(t, msg.height, msg.velocity), age=age)
-        return Measurement(
-            t=t,
-            gripper_height=msg.height,
-            gripper_velocity=msg.velocity,
-            y=o.y,
-            y_dot=o.y_dot,
-            object_stamp=stamp_seconds(o.header.stamp),
-            object_valid=o.valid,
-            age=age,
-        )
+        if why.startswith(FUTURE):
+            # Not kept: every gripper state would look late next to it (and the arm controller
+            # would be blamed for the silence that follows).
+            return
+        self.object_states.keep(msg, faulty=bool(why))
 
     def on_gripper_state(self, msg: GripperState) -> None:
-        m = self._measurement(msg)
-        late = m.t < self._last_step_stamp or (
-            m.object_valid
-            and (m.object_stamp > m.t + PAIRING_SLACK_S or m.object_stamp < self._used_object_stamp)
-        )
-        if late:
-            # Older than every kept camera image, or than the last step: a late gripper state (the
-            # loop is broken, e.g. the arm controller died with it in flight). Not a step; the
-            # watchdog judges the silence. Counted, and reported at most once a second.
+        m = self.object_states.measurement(msg, now_seconds(self))
+        if self.object_states.late(m):
+            # Not a step; the watchdog judges the silence. Counted, reported at most once a second.
             if self.skipped.count(time.monotonic()):
                 self.get_logger().warn(
                     f"gripper state stamped {m.t:.6f} s is older than the object state "
@@ -297,27 +216,15 @@ class SupervisorNode(Node):
                     f"{self.skipped.total} in all)"
                 )
             return
-        self._last_step_stamp = m.t
-        if m.object_valid:
-            self._used_object_stamp = max(self._used_object_stamp, m.object_stamp)
-        if not msg.valid:
-            m = Measurement(
-                t=m.t,
-                gripper_height=math.nan,
-                gripper_velocity=math.nan,
-                y=m.y,
-                y_dot=m.y_dot,
-                object_stamp=m.object_stamp,
-                object_valid=m.object_valid,
-                age=m.age,
+        self.object_states.stepped(m)
+        if not msg.valid and not self.controller.active:
+            # before the arm controller is ready: just hold
+            self._publish(
+                self.controller.terminal_hold(None, msg.reason or "gripper state invalid"),
+                msg.header.stamp,
+                m,
             )
-            if not self.controller.active:  # before the arm controller is ready: just hold
-                self._publish(
-                    self.controller.terminal_hold(None, msg.reason or "gripper state invalid"),
-                    msg.header.stamp,
-                    m,
-                )
-                return
+            return
         # Silence is measured from the stamp (the measurement's time), not from when it arrived: in
         # lockstep the clock can be taken ahead of the message that belongs to the same period.
         self.silence.heard(m.t)
@@ -331,7 +238,7 @@ class SupervisorNode(Node):
             )
         cmd = self.controller.step(m)
         self._publish(cmd, msg.header.stamp, m)
-        self._update_goal(m)
+        self.action.update(m)
 
     def on_driver_status(self, msg: GripperDriverStatus) -> None:
         t = stamp_seconds(msg.header.stamp)
@@ -407,7 +314,7 @@ class SupervisorNode(Node):
             # step that carries no object state (finite gripper values: a non-finite one would be a
             # fault of its own and would name itself instead).
             self.controller.step(blind_measurement(self._last_step_t(), 0.0, 0.0))
-            self._update_goal(None)
+            self.action.update(None)
         # The arm cannot be reached; the jaws can: keep the bar clamped, and say so.
         cmd = self.controller.terminal_hold(
             None, self.controller.reason if self.controller.phase == Phase.ABORT else reason
@@ -443,7 +350,7 @@ class SupervisorNode(Node):
         accel.accel.linear.z = float(cmd.accel)
         self.accel_pub.publish(accel)
         force = NormalForceCommand(header=header, normal_force=float(cmd.normal_force))
-        o = self._object_state_for(m.t) if math.isfinite(m.t) else self.object_state
+        o = self.object_states.for_time(m.t) if math.isfinite(m.t) else self.object_states.newest
         if o is not None:  # the latency chain: from the image's exposure and its arrival
             force.exposure = o.header.stamp
             force.image_received = o.received
@@ -452,29 +359,9 @@ class SupervisorNode(Node):
         self._publish_status(cmd, header, m)
 
     def _publish_status(self, cmd, header, m: Measurement) -> None:
-        phase = self.controller.phase
-        age = m.t - m.object_stamp
         self.status_pub.publish(
-            SupervisorStatus(
-                header=header,
-                phase=int(phase),
-                phase_name=phase.name.lower(),
-                energy=float(cmd.energy),
-                goal_energy=float(cmd.goal_energy),
-                y=float(m.y),
-                y_dot=float(m.y_dot),
-                y_goal=float(self.controller.y_goal),
-                gripper_height=float(m.gripper_height),
-                gripper_velocity=float(m.gripper_velocity),
-                accel_cmd=float(cmd.accel),
-                friction_force_cmd=float(cmd.friction_force),
-                normal_force_cmd=float(cmd.normal_force),
-                clipped=bool(cmd.clipped),
-                reason=cmd.reason,
-                **self._recovery_fields(),
-                step_time=self._step_time(header.stamp),
-                object_age=float(age) if math.isfinite(age) else math.nan,
-                object_stale=bool(math.isfinite(age) and age > self.stale_age),
+            status_message(
+                self.controller, cmd, header, m, self._step_time(header.stamp), self.stale_age
             )
         )
 
@@ -484,7 +371,7 @@ class SupervisorNode(Node):
         cmd = self.last_command
         values = {
             "phase": c.phase.name.lower(),
-            "goal_active": self.goal_handle is not None,
+            "goal_active": self.action.goal_handle is not None,
             "y_goal_m": float(c.y_goal),
             "reason": cmd.reason if cmd is not None else "",
             "skipped_gripper_states": self.skipped.total,
@@ -492,90 +379,6 @@ class SupervisorNode(Node):
         if c.phase == Phase.ABORT:
             return Status(ERROR, f"aborted, holding: {values['reason']}", values)
         return Status(OK, values["phase"], values)
-
-    def _recovery_fields(self) -> dict:
-        """The toss under way and the online nu/m, mu/m estimates (NaN while unknown)."""
-        c = self.controller
-        nu, mu = c.nu_over_m, c.mu_over_m
-        return {
-            "toss": min(len(c.tosses), 255),
-            "nu_over_m": float(nu.value) if nu.known else math.nan,
-            "nu_over_m_sigma": float(nu.sigma) if nu.known else math.nan,
-            "mu_over_m": float(mu.value) if mu.known else math.nan,
-            "mu_over_m_sigma": float(mu.sigma) if mu.known else math.nan,
-        }
-
-    # ---- the Regrasp action ------------------------------------------------------------------
-    def on_goal(self, goal: Regrasp.Goal) -> GoalResponse:
-        # Accepted even when bad, so that `execute` can abort it with the reason in the result.
-        return GoalResponse.ACCEPT
-
-    def on_cancel(self, goal_handle) -> CancelResponse:
-        return CancelResponse.ACCEPT
-
-    def _update_goal(self, m: Measurement | None) -> None:
-        gh = self.goal_handle
-        if gh is None:
-            return
-        phase = self.controller.phase
-        if m is not None and phase not in (Phase.DONE, Phase.ABORT):
-            # at most FEEDBACK_MAX_RATE_HZ (wall time), and at once on a new phase
-            new_phase = phase != self._feedback_phase
-            if self.feedback_throttle.ready(time.monotonic(), force=new_phase):
-                self._feedback_phase = phase
-                fb = Regrasp.Feedback(phase=phase.name.lower(), y=float(m.y), y_dot=float(m.y_dot))
-                gh.publish_feedback(fb)
-        if gh.is_cancel_requested and self.controller.active:
-            self.controller.cancel()
-        out = self.controller.outcome
-        if out is not None:
-            self.goal_handle = None
-            gh.execute(lambda handle, out=out: self._finish_goal(handle, out))
-
-    def on_accepted(self, goal_handle) -> None:
-        goal = goal_handle.request
-        offset = None if (not math.isfinite(goal.offset) or goal.offset < 0.0) else goal.offset
-        why = self.controller.check_goal(goal.y_goal, offset)  # regrasp_common.goal's rule
-        if not why and self.goal_handle is not None:
-            why = "another regrasp goal is running"
-        if why:
-            self.get_logger().error(f"Regrasp goal refused: {why}")
-            goal_handle.execute(lambda handle, why=why: self._refuse_goal(handle, why))
-            return
-        self.controller.start(goal.y_goal, offset)
-        self.goal_handle = goal_handle
-        self.get_logger().info(
-            f"Regrasp goal accepted: y_d = {goal.y_goal} m"
-            + (f", lambda = {offset} m" if offset is not None else "")
-        )
-
-    @staticmethod
-    def _refuse_goal(goal_handle, why: str):
-        goal_handle.abort()
-        return Regrasp.Result(y_final=math.nan, error=math.nan, success=False, reason=why)
-
-    def _no_outcome(self, goal_handle):
-        # every goal is executed with its own callback (on_accepted, _update_goal)
-        return self._refuse_goal(goal_handle, "executed without an outcome")
-
-    def _finish_goal(self, goal_handle, outcome):
-        goal = goal_handle.request
-        result = Regrasp.Result(
-            y_final=float(outcome.y),
-            error=float(outcome.y - goal.y_goal),
-            success=bool(outcome.success),
-            reason="" if outcome.success else outcome.reason,
-        )
-        if outcome.success:
-            goal_handle.succeed()
-        elif goal_handle.is_cancel_requested:
-            goal_handle.canceled()
-        else:
-            goal_handle.abort()
-        self.get_logger().info(
-            f"Regrasp {'done' if outcome.success else 'failed'}: {outcome.reason}"
-        )
-        return result
 
 
 def main(args=None) -> int:

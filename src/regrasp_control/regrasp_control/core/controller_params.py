@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, cast
+from typing import TYPE_CHECKING, Any, cast
 
 from regrasp_common.jaws import normal_force_of
 from regrasp_common.sections.control import Fast, tracking_limit
@@ -80,65 +80,17 @@ class ControllerParams:
     @classmethod
     def from_config(cls, cfg: RegraspConfig) -> "ControllerParams":
         _require(cfg, "energy", "catch", "clqr", "gripper", "loop", "supervision", "camera")
-        # checked above (mypy cannot follow the getattr loop): the casts drop their None
-        e, c, q, g, lp, s = (
-            cast("Energy", cfg.energy),
-            cast("Catch", cfg.catch),
-            cast("Clqr", cfg.clqr),
-            cast("Gripper", cfg.gripper),
-            cast("Loop", cfg.loop),
-            cast("Supervision", cfg.supervision),
-        )
         ctl = cfg.controller
-        rec = getattr(cfg, "recovery", None) or Recovery()
         return cls(
             mass=cfg.bar.mass,
             length=cfg.bar.length,
             mu=cfg.friction.mu,
             nu=cfg.friction.nu,
             epsilon=cfg.friction.epsilon,
-            offset=e.offset,
-            delta=e.delta,
-            gamma=e.gamma,
-            impulse_duration=e.impulse_duration,
-            release_tolerance=e.release_tolerance,
-            stall_band=e.stall_band,
-            max_toss_time=e.max_duration,
-            catch_force=c.normal_force,
-            clamp_duration=c.clamp_duration,
-            catch_arm_velocity=c.arm_velocity,
-            max_flight_time=c.max_flight_time,
-            q=(q.q[0], q.q[1]),
-            r=q.r,
-            f_min=q.f_min,
-            max_normal_force=g.max_normal_force,
-            max_accel=g.max_accel,
-            brake_accel=g.brake_accel,
-            hold_safety_factor=g.hold_safety_factor,
-            jaw_delay=g.jaw_delay,
-            arm_delay=g.arm_delay,
-            control_period=1.0 / lp.control_rate,
-            object_period=1.0 / cast("Camera", cfg.camera).rate,
-            tracking_timeout=tracking_limit(lp, cfg.camera, s),
-            goal_tolerance=s.goal_tolerance,
-            hold_tolerance=s.hold_tolerance,
-            rest_speed=s.rest_speed,
-            settle_time=s.settle_time,
-            hold_time=s.hold_time,
-            slide_timeout=s.slide_timeout,
-            end_margin=s.end_margin,
+            **_toss_keys(cfg),
+            **_slide_keys(cfg),
+            **_loop_keys(cfg),
             open_loop_accel=ctl.open_loop_accel if ctl is not None else 20.0,
-            integral_gain=q.integral_gain,
-            object_state_noise=lp.object_state_noise,
-            filter_accel_noise=lp.filter_accel_noise,
-            filter_bias_noise=lp.filter_bias_noise,
-            min_pump_rate=e.min_pump_rate,
-            max_speed=g.max_speed,
-            max_tosses=rec.max_tosses,
-            speed_margin=rec.speed_margin,
-            use_estimates=rec.use_estimates,
-            min_slide_speed=rec.min_slide_speed,
-            trust_sigma=rec.trust_sigma,
             mode=ctl.mode if ctl is not None else "paper",
             fast=fast_settings(cfg),
             jaw_force_limit=jaw_force_limit(cfg),
@@ -206,3 +158,69 @@ def fast_settings(cfg: RegraspConfig) -> FastSettings:
 
 
 __all__ = ["ControllerParams", "fast_settings", "jaw_force_limit"]
+
+
+# The sections' keys by what they set (from_config checked the sections are there: the casts drop
+# their None, which mypy cannot follow through _require).
+def _toss_keys(cfg: RegraspConfig) -> dict[str, Any]:
+    """The toss and the catch: energy.*, catch.*, recovery.*."""
+    e, c = cast("Energy", cfg.energy), cast("Catch", cfg.catch)
+    rec = getattr(cfg, "recovery", None) or Recovery()
+    return {
+        "offset": e.offset,
+        "delta": e.delta,
+        "gamma": e.gamma,
+        "impulse_duration": e.impulse_duration,
+        "release_tolerance": e.release_tolerance,
+        "stall_band": e.stall_band,
+        "max_toss_time": e.max_duration,
+        "min_pump_rate": e.min_pump_rate,
+        "catch_force": c.normal_force,
+        "clamp_duration": c.clamp_duration,
+        "catch_arm_velocity": c.arm_velocity,
+        "max_flight_time": c.max_flight_time,
+        "max_tosses": rec.max_tosses,
+        "speed_margin": rec.speed_margin,
+        "use_estimates": rec.use_estimates,
+        "min_slide_speed": rec.min_slide_speed,
+        "trust_sigma": rec.trust_sigma,
+    }
+
+
+def _slide_keys(cfg: RegraspConfig) -> dict[str, Any]:
+    """The slide and the hold: clqr.*, gripper.*, supervision's tolerances."""
+    q, g = cast("Clqr", cfg.clqr), cast("Gripper", cfg.gripper)
+    s = cast("Supervision", cfg.supervision)
+    return {
+        "q": (q.q[0], q.q[1]),
+        "r": q.r,
+        "f_min": q.f_min,
+        "integral_gain": q.integral_gain,
+        "max_normal_force": g.max_normal_force,
+        "max_accel": g.max_accel,
+        "brake_accel": g.brake_accel,
+        "hold_safety_factor": g.hold_safety_factor,
+        "jaw_delay": g.jaw_delay,
+        "arm_delay": g.arm_delay,
+        "max_speed": g.max_speed,
+        "goal_tolerance": s.goal_tolerance,
+        "hold_tolerance": s.hold_tolerance,
+        "rest_speed": s.rest_speed,
+        "settle_time": s.settle_time,
+        "hold_time": s.hold_time,
+        "slide_timeout": s.slide_timeout,
+        "end_margin": s.end_margin,
+    }
+
+
+def _loop_keys(cfg: RegraspConfig) -> dict[str, Any]:
+    """The loop's periods, the camera's, the staleness limit and the state filter: loop.*."""
+    lp, s = cast("Loop", cfg.loop), cast("Supervision", cfg.supervision)
+    return {
+        "control_period": 1.0 / lp.control_rate,
+        "object_period": 1.0 / cast("Camera", cfg.camera).rate,
+        "tracking_timeout": tracking_limit(lp, cfg.camera, s),
+        "object_state_noise": lp.object_state_noise,
+        "filter_accel_noise": lp.filter_accel_noise,
+        "filter_bias_noise": lp.filter_bias_noise,
+    }

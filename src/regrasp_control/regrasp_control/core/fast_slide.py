@@ -103,22 +103,8 @@ def slide(ctl: ControllerLike, run: RunLike, m: Measurement) -> Command:
     if m.t - fr.t_stage > p.slide_timeout:
         ctl.finish(m.t, Phase.ABORT, "fast: the slide did not reach the goal in time")
         return ctl.safe_hold_command(m)
-    if fr.stage == "slide_push":
-        # the state after the arm's lag and half the ramp to -A, still pushing: relative
-        # acceleration -(A + g - phi)
-        L = s.arm_lag + 0.5 * s.ramp_time(2.0 * A)
-        acc = A + G - fr.phi
-        v_l = v + acc * L
-        rem_l = remaining - v * L - 0.5 * acc * L * L
-        back_decel = A - G + fr.phi
-        # switch a period early rather than late (a period at this speed is millimetres)
-        need = (v_l * v_l - vb * vb) / (2.0 * back_decel) + v_l * dt + 0.5 * acc * dt * dt
-        at_brake = brake_distance(-vb, decel, lead) + vb * dt
-        fast_enough = m.gripper_velocity >= min(
-            cast(SlidePlan, fr.slide).push_speed, s.velocity_limit
-        )
-        if rem_l - at_brake <= need or fast_enough:
-            fr.stage = "slide_back"
+    if fr.stage == "slide_push" and _push_done(ctl, fr, m, remaining, decel):
+        fr.stage = "slide_back"
     if fr.stage == "slide_push":
         a = A
     elif v > vb:
@@ -138,6 +124,27 @@ def slide(ctl: ControllerLike, run: RunLike, m: Measurement) -> Command:
         k = 1.0 / max(s.arm_lag, 2.0 * dt)
         a = max(-A, min(A, fr.phi - G + k * (vb - v)))
     return open_jaws(ctl, run, m, a)
+
+
+def _push_done(
+    ctl: ControllerLike, fr: FastRun, m: Measurement, remaining: float, decel: float
+) -> bool:
+    """The push at +A ends: the room left after the arm's lag and half the ramp to -A is what
+    decelerating to fast.brake_speed needs, or the gripper is as fast as the plan or the arm."""
+    s, dt = fr.settings, ctl.p.control_period
+    A, vb, v = s.accel_limit, s.brake_speed, max(-m.y_dot, 0.0)
+    # the state after the arm's lag and half the ramp to -A, still pushing: relative
+    # acceleration -(A + g - phi)
+    L = s.arm_lag + 0.5 * s.ramp_time(2.0 * A)
+    acc = A + G - fr.phi
+    v_l = v + acc * L
+    rem_l = remaining - v * L - 0.5 * acc * L * L
+    back_decel = A - G + fr.phi
+    # switch a period early rather than late (a period at this speed is millimetres)
+    need = (v_l * v_l - vb * vb) / (2.0 * back_decel) + v_l * dt + 0.5 * acc * dt * dt
+    at_brake = brake_distance(-vb, decel, s.jaw_delay) + vb * dt
+    fast_enough = m.gripper_velocity >= min(cast(SlidePlan, fr.slide).push_speed, s.velocity_limit)
+    return rem_l - at_brake <= need or fast_enough
 
 
 def hold(ctl: ControllerLike, run: RunLike, m: Measurement) -> Command:

@@ -33,18 +33,13 @@ from regrasp_common.variants import (
 )
 from regrasp_control.core import clqr as clqr_mod
 from regrasp_control.core import estimator_inputs, fast_phases, fast_run, tossing
+from regrasp_control.core.command_builder import CommandBuilder
 from regrasp_control.core.controller_params import ControllerParams, fast_settings, jaw_force_limit
 from regrasp_control.core.energy import (
-    energy,
-    goal_energy,
     needs_toss,
 )
 from regrasp_control.core.fast_plan import FastSettings
 from regrasp_control.core.flight_phases import Catch, Flight
-from regrasp_control.core.friction import (
-    G,
-    clamp_force,
-)
 from regrasp_control.core.hold_phase import Hold
 from regrasp_control.core.kernel import PhaseKernel
 from regrasp_control.core.messages import (
@@ -56,10 +51,6 @@ from regrasp_control.core.messages import (
     Outcome,
     Phase,
     Transition,
-)
-from regrasp_control.core.online_estimation import (
-    UNKNOWN,
-    Estimate,
 )
 from regrasp_control.core.phases import GRIPPER_REST_SPEED, PhaseController, Run, start_run
 from regrasp_control.core.safety_shell import SafetyShell
@@ -82,7 +73,7 @@ def phase_controllers() -> dict[Phase, PhaseController]:
     return {h.phase: h for h in handlers}
 
 
-class RegraspController(PhaseKernel):
+class RegraspController(CommandBuilder):
     """The supervisor's brain: call `start(y_goal)`, then `step(measurement)` once per control
     period."""
 
@@ -138,18 +129,14 @@ class RegraspController(PhaseKernel):
         """Time of the newest step, s (-inf before the first)."""
         return self.shell.last_t
 
-    @property
-    def y_goal(self) -> float:
-        return self._run.y_goal if self._run is not None else math.nan
-
     # ---- commands from outside -------------------------------------------------------------------
     def reset(self) -> None:
         """Back to IDLE with no regrasp (the bar is held where it is)."""
         self.reset_phase()
-        self._run: Run | None = None
+        self._run = None
         self._pending: tuple[float, float] | None = None
         self.shell = SafetyShell(self.p)
-        self._last_m: Measurement | None = None
+        self._last_m = None
         self._abort_request: str | None = None
 
     def check_goal(self, y_goal: float, offset: float | None = None) -> str:
@@ -180,111 +167,6 @@ class RegraspController(PhaseKernel):
 
     def cancel(self) -> None:
         self.abort("cancelled")
-
-    # ---- commands out ----------------------------------------------------------------------------
-    def hold_force(self, accel: float, floor: float = 0.0) -> float:
-        """f_N that keeps the bar fixed while the gripper accelerates at a: eq. (9) (as the variant
-        reads it), at least `floor`, within gripper.max_normal_force."""
-        return clamp_force(
-            self.p.mass,
-            accel,
-            self.p.mu,
-            self.safety,
-            floor=floor,
-            ceiling=self.p.max_normal_force,
-            as_printed=self.options.hold_force_as_printed,
-            scale=self._hold_scale(),
-        )
-
-    def _hold_scale(self) -> float:
-        """>= 1: how much the mu/m estimate (its lower end) says the nominal hold force is short."""
-        if not (self.options.use_estimates and self.p.use_estimates) or self._run is None:
-            return 1.0
-        e = self.mu_over_m
-        lo = e.value - e.sigma if e.known else math.nan
-        nominal = self.p.mu / self.p.mass
-        return nominal / lo if lo > 0.0 and lo < nominal else 1.0
-
-    def brake_accel(self, v_w: float) -> float:
-        """Deceleration to rest within the braking limit, then a first-order settle (the shell's,
-        no faster than the loop and the arm answer)."""
-        return self.shell.brake_accel(v_w, self.arm_delay)
-
-    @property
-    def last_accel(self) -> float:
-        """The acceleration sent in the last period, m/s^2 (0 before the first)."""
-        return self.shell.last_accel
-
-    @property
-    def arm_delay(self) -> float:
-        """How late the arm answers, s: the delay fitted on this run's toss once there is one
-        (the arm measured beats its datasheet), before that its nominal figure
-        (gripper.arm_delay: a downward regrasp slides without a toss to fit on)."""
-        run = self._run
-        if run is not None and run.arm is not None and run.arm.fitted:
-            return run.arm.delay
-        return self.p.arm_delay
-
-    def terminal_hold(self, m: Measurement | None = None, reason: str = "") -> Command:
-        """The hold of IDLE, DONE, ABORT and of a fault: the safe hold, its clamp good also for
-        every acceleration commanded within the loop's round trip (core/safety_shell.py)."""
-        now = m.t if m is not None and math.isfinite(m.t) else self.shell.last_t
-        floor = self.shell.terminal_floor(now, self.arm_delay)
-        return self.safe_hold_command(m, reason, floor=floor)
-
-    def command(
-        self,
-        m: Measurement | None,
-        accel: float,
-        normal_force: float,
-        friction_force: float,
-        *,
-        clipped: bool = False,
-        energy: float | None = None,
-        reason: str = "",
-    ) -> Command:
-        """The one Command builder: this phase, its energies (E of m unless given) and reason."""
-        return Command(
-            accel=accel,
-            normal_force=normal_force,
-            friction_force=friction_force,
-            phase=self._phase,
-            clipped=clipped,
-            energy=self._energy_of(m) if energy is None else energy,
-            goal_energy=self._goal_energy(),
-            reason=reason or self._reason,
-        )
-
-    def safe_hold_command(
-        self, m: Measurement | None = None, reason: str = "", floor: float = 0.0
-    ) -> Command:
-        """Arm brakes to rest, jaws clamp with the safety-factored holding force (never below the
-        static one, nor below `floor`)."""
-        v_w = m.gripper_velocity if m is not None and math.isfinite(m.gripper_velocity) else 0.0
-        a, f_n, f = self.shell.safe_hold(v_w, self.arm_delay, floor)
-        return self.command(m, a, f_n, f, reason=reason)
-
-    def held_command(self, a: float, m: Measurement, run: Run) -> Command:
-        """The toss's command: a within gripper.max_accel, the bar held with the no-slip force (9);
-        E is the held bar's energy."""
-        a = max(-self.p.max_accel, min(self.p.max_accel, a))
-        return self.command(
-            m,
-            a,
-            self.hold_force(a),
-            self.p.mass * (G + a),
-            energy=run.energy_toss().held_energy(m.gripper_velocity),
-        )
-
-    def clamp_stop_distance(self, y_dot: float) -> float:
-        """How far the bar slides (nominal model) from y_dot < 0 until the clamp of HOLD stops it,
-        m."""
-        p = self.p
-        f_n = self.hold_force(0.0, floor=p.catch_force)
-        nu_m = self.nu_m_trusted()
-        decel = (p.nu / p.mass if nu_m is None else nu_m) * f_n - G
-        v = max(-y_dot, 0.0)
-        return v * p.control_period + (v * v / (2.0 * decel) if decel > 0.0 else math.inf)
 
     # ---- the step --------------------------------------------------------------------------------
     def step(self, m: Measurement) -> Command:
@@ -389,46 +271,6 @@ class RegraspController(PhaseKernel):
         fast_run.measure_arm(run, m)
         return lambda run, m: fast_handler(self, run, m)
 
-    # ---- online estimates (core/online_estimation.py) --------------------------------------------
-    def nu_m_trusted(self) -> float | None:
-        """nu/m from the slide once its relative sigma is below recovery.trust_sigma, else None."""
-        run = self._run
-        if run is None or run.slide_est is None or not self.p.use_estimates:
-            return None
-        if not self.options.use_estimates:
-            return None
-        e = run.slide_est.estimate()
-        if not e.known or e.relative_sigma() > self.p.trust_sigma or e.samples < 10:
-            return None
-        return e.value
-
-    @property
-    def nu_over_m(self) -> Estimate:
-        """The nu/m estimate of this regrasp (UNKNOWN before any slide), 1/(kg)."""
-        run = self._run
-        return run.slide_est.estimate() if run is not None and run.slide_est else UNKNOWN
-
-    @property
-    def first_slide_nu_over_m(self) -> Estimate:
-        run = self._run
-        return run.first_slide_estimate if run is not None else UNKNOWN
-
-    @property
-    def mu_over_m(self) -> Estimate:
-        run = self._run
-        return run.slip_est.estimate() if run is not None and run.slip_est else UNKNOWN
-
-    @property
-    def tosses(self) -> list[dict[str, int | float | str]]:
-        """Each toss of this regrasp so far: start, release, apex, catch (camera y, seconds)."""
-        run = self._run
-        return [r.as_dict() for r in run.tosses] if run is not None else []
-
-    @property
-    def toss_efficiency(self) -> float:
-        run = self._run
-        return run.efficiency.value if run is not None else 1.0
-
     # ---- the start of a regrasp: the plan of the toss --------------------------------------------
     def _begin(self, m: Measurement) -> Command:
         if self._pending is None:
@@ -466,15 +308,6 @@ class RegraspController(PhaseKernel):
                 "lower potential energy, toss skipped",
             )
         return tossing.first_toss(self, run, m)
-
-    # ---- tosses (core/tossing.py) ----------------------------------------------------------------
-    @property
-    def max_tosses(self) -> int:
-        """The tosses of a regrasp: recovery.max_tosses, one for a variant that does not re-toss."""
-        return tossing.max_tosses(self)
-
-    def tosses_left(self, run: Run) -> int:
-        return tossing.max_tosses(self) - len(run.tosses)
 
     def retoss(self, run: Run, m: Measurement, why: str) -> Command | None:
         """Toss again from where the bar is, if tosses are left and a plan exists; None if not."""
@@ -524,23 +357,6 @@ class RegraspController(PhaseKernel):
             self.shell.hold_floor = self.p.catch_force
         super().finish(t, target, reason)
         self._abort_request = None
-
-    def final_y(self) -> float:
-        return self._last_m.y if self._last_m is not None else math.nan
-
-    # ---- helpers ---------------------------------------------------------------------------------
-    def _energy_of(self, m: Measurement | None) -> float:
-        if m is None or not (math.isfinite(m.y) and math.isfinite(m.y_dot)):
-            return math.nan
-        return energy(self.p.mass, m.y, m.gripper_velocity + m.y_dot)
-
-    def _goal_energy(self) -> float:
-        run = self._run
-        if run is None:
-            return math.nan
-        if self._phase in (Phase.SLIDE, Phase.HOLD, Phase.DONE) or run.toss is None:
-            return goal_energy(self.p.mass, run.y_goal, 0.0)
-        return run.toss.goal_energy
 
 
 __all__ = [

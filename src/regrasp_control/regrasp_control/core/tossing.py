@@ -34,14 +34,18 @@ from regrasp_control.core.toss_plan import (
 )
 
 
-class Tosser(Protocol):
-    """What the tosses need of the combined controller."""
+class TossRules(Protocol):
+    """What counting the tosses needs of the combined controller: its model and its variant."""
 
     @property
     def p(self) -> ControllerParams: ...
 
     @property
     def options(self) -> ControllerOptions: ...
+
+
+class Tosser(TossRules, Protocol):
+    """What the tosses need of the combined controller."""
 
     def enter(self, m: Measurement, target: Phase, reason: str) -> Command: ...
 
@@ -50,12 +54,17 @@ class Tosser(Protocol):
     def nu_m_trusted(self) -> float | None: ...
 
 
-def max_tosses(ctl: Tosser) -> int:
+def max_tosses(ctl: TossRules) -> int:
     """The tosses of a regrasp: recovery.max_tosses, one for a variant that does not re-toss."""
     return ctl.p.max_tosses if ctl.options.retoss else 1
 
 
-def toss_allowance(ctl: Tosser) -> str:
+def tosses_left(ctl: TossRules, run: Run) -> int:
+    """The tosses this regrasp may still make."""
+    return max_tosses(ctl) - len(run.tosses)
+
+
+def toss_allowance(ctl: TossRules) -> str:
     """The tosses this controller may make, as its failure messages name them."""
     if not ctl.options.retoss:
         return "one toss: this variant does not toss again"
@@ -90,7 +99,7 @@ def plan(ctl: Tosser, run: Run, y: float) -> TossPlan:
             dataclasses.replace(toss_limits(ctl, run), max_speed=math.inf),
             1,
         )
-    left = max_tosses(ctl) - len(run.tosses)
+    left = tosses_left(ctl, run)
     return plan_tosses(y, run.y_final_catch, toss_limits(ctl, run), left, run.efficiency.value)
 
 
@@ -106,7 +115,7 @@ def first_toss(ctl: Tosser, run: Run, m: Measurement) -> Command:
 
 def retoss(ctl: Tosser, run: Run, m: Measurement, why: str) -> Command | None:
     """Toss again from where the bar is, if tosses are left and a plan exists; None if not."""
-    if not ctl.options.retoss or max_tosses(ctl) - len(run.tosses) < 1:
+    if not ctl.options.retoss or tosses_left(ctl, run) < 1:
         return None
     if run.fast is not None:
         return None  # the fast mode has no re-toss (yet): its cLQR approach only lowers
@@ -227,7 +236,7 @@ def after_catch(ctl: Tosser, run: Run, m: Measurement) -> Command | None:
     redo = retoss(ctl, run, m, why)
     if redo is not None:
         return redo
-    left = max_tosses(ctl) - len(run.tosses)
+    left = tosses_left(ctl, run)
     return ctl.abort_now(
         m,
         f"{why}, and no toss is left ({toss_allowance(ctl)})"
