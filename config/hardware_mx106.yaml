@@ -28,7 +28,6 @@
       packet_latency: 0.001            # s; set /sys/bus/usb-serial/devices/ttyUSB0/latency_timer to 1
       joint_states_topic: joint_states
       camera_source: /dev/video0
-      camera_fps: 200.0
       camera_width: 320
       camera_height: 240
       camera_frame_id: camera_optical_frame

@@ -245,6 +245,7 @@ def test_duration_bounds(tmp_path, capsys, argv, named):
         ("loop.object_state_latency", "camera.latency"),
         ("plant.camera_rate", "camera.rate"),
         ("plant.camera_latency", "camera.latency"),
+        ("hardware.camera_fps", "camera.rate"),
     ],
 )
 def test_the_cameras_rate_and_latency_are_one_fact(old, new, tmp_path):

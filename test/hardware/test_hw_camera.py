@@ -119,7 +119,7 @@ def test_the_node_feeds_the_tracker_from_a_video_file(tmp_path, ros_context):
         context=ros_context,
         parameter_overrides=[
             Parameter("hardware.camera_source", value=video),
-            Parameter("hardware.camera_fps", value=100.0),
+            Parameter("camera.rate", value=100.0),
             Parameter("hardware.camera_frame_id", value="eye_in_hand"),
             Parameter("hardware.camera_calibration", value=str(cal)),
         ],
@@ -187,3 +187,34 @@ def test_the_node_feeds_the_tracker_from_a_video_file(tmp_path, ros_context):
         camera.close()
         for n in (camera, tracker, probe):
             n.destroy_node()
+
+
+@pytest.mark.ros
+def test_the_node_takes_its_frame_rate_from_camera_rate_only(tmp_path, ros_context):
+    """The camera source's frame rate is camera.rate, the rate the tracker and the controller are
+    told (one camera fact); the earlier hardware.camera_fps is refused, naming camera.rate."""
+    from rclpy.parameter import Parameter
+
+    from regrasp_common.errors import ConfigError
+    from regrasp_hardware.camera_source_node import CameraSourceNode
+
+    video = write_video(tmp_path / "bar.avi", [np.zeros((48, 64, 3), np.uint8)] * 3)
+    camera = CameraSourceNode(
+        context=ros_context,
+        parameter_overrides=[
+            Parameter("hardware.camera_source", value=video),
+            Parameter("camera.rate", value=50.0),
+        ],
+    )
+    try:
+        assert camera.timer.timer_period_ns == 20_000_000
+    finally:
+        camera.destroy_node()
+    with pytest.raises(ConfigError, match=r"hardware.camera_fps = 100.*set camera.rate only"):
+        CameraSourceNode(
+            context=ros_context,
+            parameter_overrides=[
+                Parameter("hardware.camera_source", value=video),
+                Parameter("hardware.camera_fps", value=100.0),
+            ],
+        )

@@ -221,7 +221,18 @@ ONE_CAMERA_FACT = {
     "loop.object_state_latency": "camera.latency",
     "plant.camera_rate": "camera.rate",
     "plant.camera_latency": "camera.latency",
+    "hardware.camera_fps": "camera.rate",  # the camera source node's frame rate
 }
+
+
+def repeated_fact(old: str, value: Any, also: str = "") -> str:
+    """The refusal of `old` (a key of ONE_CAMERA_FACT) set to `value`; `also`: what the file
+    gave the key that holds the fact, if it set that too."""
+    new = ONE_CAMERA_FACT[old]
+    return (
+        f"{old} = {show(value)}{also}: the camera's {new.partition('.')[2]} is one fact, read by "
+        f"the simulator, the 1-D plant, the camera source and the controller alike; set {new} only"
+    )
 # What the control core and the 1-D plant need (`regrasp model`, the sweep on the model).
 MODEL_SECTIONS = (
     "bar",
@@ -342,10 +353,7 @@ def _refuse_repeated_facts(data: Mapping[str, Any]) -> None:
             if isinstance(also, Mapping) and new_key in also
             else ""
         )
-        raise ConfigError(
-            f"{old} = {show(given[key])}{both}: the camera's {new_key} is one fact, read by the "
-            f"simulator, the 1-D plant and the controller alike; set {new} only"
-        )
+        raise ConfigError(repeated_fact(old, given[key], both))
 
 
 def load_config(path: str | Path, sections=MODEL_SECTIONS) -> RegraspConfig:

@@ -25,7 +25,7 @@ from rcl_interfaces.msg import (
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter
 
-from regrasp_common.config import SECTIONS, RegraspConfig
+from regrasp_common.config import ONE_CAMERA_FACT, SECTIONS, RegraspConfig, repeated_fact
 from regrasp_common.errors import ConfigError
 from regrasp_common.spec import field_value, optional_type, section_from_mapping
 
@@ -83,6 +83,9 @@ def _check_unknown_keys(node, section: str, cls) -> None:
     for name in _overrides(node):
         head, sep, key = name.partition(".")
         if head == section and sep and key not in known:
+            if name in ONE_CAMERA_FACT:  # an earlier key of the camera's rate or latency
+                given = node._parameter_overrides[name].value
+                raise ConfigError(repeated_fact(name, given))
             _refuse_unknown(node, name, {f"{section}.{k}" for k in known})
 
 

@@ -1,9 +1,10 @@
 """CameraSourceNode: sensor_msgs/Image (rgb8) and CameraInfo from a V4L2 camera or a video file.
 
 Publishes /camera/image_raw and /camera/camera_info (reliable publishers: both reliable and
-best-effort subscribers match) at `hardware.camera_fps` on the node clock. Each image is stamped
+best-effort subscribers match) at `camera.rate` on the node clock (the rate the tracker and the
+controller are told: one fact). Each image is stamped
 right after its frame is grabbed, before decoding, and the CameraInfo carries the same header.
-Parameters: hardware.camera_source, camera_fps, camera_width, camera_height, camera_frame_id,
+Parameters: camera.rate; hardware.camera_source, camera_width, camera_height, camera_frame_id,
 camera_calibration (a camera_info YAML; '' for a 60 degree pinhole guess), camera_loop.
 A video file that ends stops the stream (or restarts with camera_loop); a device that stops
 delivering frames is reported, and the node keeps trying.
@@ -44,9 +45,10 @@ class CameraSourceNode(Node):
         super().__init__("camera_source", **kwargs)
         self.hw = declare_section(self, "hardware")
         hw = self.hw
+        self.fps = declare_section(self, "camera").rate
         try:
             self.source = FrameSource(
-                hw.camera_source, hw.camera_width, hw.camera_height, hw.camera_fps, hw.camera_loop
+                hw.camera_source, hw.camera_width, hw.camera_height, self.fps, hw.camera_loop
             )
         except CameraSourceError as exc:
             raise ConfigError(f"hardware.camera_source = {hw.camera_source!r}: {exc}") from exc
@@ -69,7 +71,7 @@ class CameraSourceNode(Node):
         self.info_pub = self.create_publisher(CameraInfo, topics.CAMERA_INFO, SENSOR_PUBLISHER)
         self.published = 0
         self._published_at_report = 0
-        self.timer = self.create_timer(1.0 / hw.camera_fps, self.on_timer)
+        self.timer = self.create_timer(1.0 / self.fps, self.on_timer)
         # the device: a V4L2 index is /dev/video<index> (OpenCV's V4L2 backend), else the path
         src = str(hw.camera_source)
         self.diagnostics = NodeDiagnostics(
@@ -83,7 +85,7 @@ class CameraSourceNode(Node):
             )
         self.get_logger().info(
             f"{'device' if self.source.device else 'file'} {hw.camera_source}: "
-            f"{width}x{height} rgb8 at {hw.camera_fps} Hz, frame '{hw.camera_frame_id}'"
+            f"{width}x{height} rgb8 at {self.fps} Hz, frame '{hw.camera_frame_id}'"
             + ("" if cal.calibrated else ", no calibration file: default intrinsics")
         )
 

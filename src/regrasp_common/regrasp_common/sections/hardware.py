@@ -158,9 +158,7 @@ class Hardware:
     camera_source: str = spec(
         "Camera: a V4L2 device index ('0') or path ('/dev/video0'), or a video file", default="0"
     )
-    camera_fps: float = spec(
-        "Frames published per second", unit="Hz", lo=0.1, hi=2000.0, default=30.0
-    )
+    # (its frame rate is camera.rate: one fact, config.ONE_CAMERA_FACT)
     camera_width: int = spec("Image width (0: as delivered)", unit="px", lo=0, hi=8192, default=0)
     camera_height: int = spec("Image height (0: as delivered)", unit="px", lo=0, hi=8192, default=0)
     camera_frame_id: str = spec("frame_id of the images", default="camera_optical_frame")
