@@ -233,6 +233,8 @@ def repeated_fact(old: str, value: Any, also: str = "") -> str:
         f"{old} = {show(value)}{also}: the camera's {new.partition('.')[2]} is one fact, read by "
         f"the simulator, the 1-D plant, the camera source and the controller alike; set {new} only"
     )
+
+
 # What the control core and the 1-D plant need (`regrasp model`, the sweep on the model).
 MODEL_SECTIONS = (
     "bar",
