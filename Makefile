@@ -19,7 +19,7 @@ PYTEST_ARGS ?=
 PYTEST_WORKERS ?= 2
 XDIST = $(if $(filter 0,$(PYTEST_WORKERS)),,-n $(PYTEST_WORKERS) --dist loadfile)
 
-.PHONY: setup lint test test-fast test-open demo bench clean distclean
+.PHONY: setup lint test test-fast test-open demo bench clean distclean configs
 .DELETE_ON_ERROR:
 
 setup: $(VENV)/.stamp-project
@@ -117,6 +117,11 @@ test-py312-run:
 # Everything but the slow end-to-end runs.
 test-fast: setup
 	$(VPY) -m pytest -m "not slow and not open_issue" $(XDIST) $(PYTEST_ARGS)
+
+# config/ros/: the overlays (config/*.yaml with `base:`) flattened for tools that read ROS 2
+# params files themselves; the regrasp commands and nodes merge overlays on their own.
+configs: setup
+	$(VPY) tools/flatten_configs.py
 
 demo: setup
 	$(VENV)/bin/regrasp demo --out $(DEMO_OUT)

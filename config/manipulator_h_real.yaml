@@ -4,65 +4,27 @@
 # `realism` section is on, each with its own switch (docs/hardware_models.md gives the figures and
 # their sources). The controller keeps the nominal values: the bar of the paper, the camera's rate,
 # the arm's nominal acceleration limit (gripper.max_accel, brake_accel) and nothing else.
+# An overlay: config/manipulator_h.yaml with what is set below (`base:`); the regrasp commands, the
+# nodes and load_config merge it. A tool that reads ROS 2 params files itself takes
+# config/ros/manipulator_h_real.yaml, generated from it (`make configs`). Units are SI.
+base: manipulator_h.yaml
 /**:
   ros__parameters:
-    bar:
-      length: 0.35
-      mass: 0.058
-      radius: 0.006
-    friction:
-      mu: 0.404
-      nu: 0.39
-      epsilon: 0.005
-    task:
-      y0: 0.09
-      yd: 0.11
-    energy:
-      offset: 0.07
-      delta: 10.0
-      gamma: 260.0
-      impulse_duration: 0.001
-      release_tolerance: 0.0001
-      max_duration: 3.0
-    catch:
-      normal_force: 9.0
-      clamp_duration: 0.2
-      arm_velocity: 0.05
-      max_flight_time: 0.6
-    clqr:
-      q: [50000.0, 1000.0]
-      r: 1.0
-      f_min: 0.05
     gripper:
-      max_normal_force: 60.0
       max_accel: 30.0               # the arm profile's nominal limit (realism.arm_profile)
       brake_accel: 30.0
-      hold_safety_factor: 2.0
       # the MX-106 jaws told to open: 4 ms of packet latency, up to a 4 ms bus cycle, then the
       # current loop's 3 ms lag until the force is below the slip (what the controller is told)
       jaw_delay: 0.016
       # the Manipulator-H-like arm answers a command about 16 ms late (its 8 ms cycle and bus) and
       # settles over its drives' 15 ms lag: its nominal answer, half a cycle of setpoint ramp on top
       arm_delay: 0.035
-    loop:
-      control_rate: 1000.0
     supervision:
       tracking_timeout: 0.15        # a 60 Hz camera 30 ms late, a dropped frame or two
-      goal_tolerance: 0.002
-      hold_tolerance: 0.0002
-      rest_speed: 0.005
-      settle_time: 0.3
-      hold_time: 0.1
-      slide_timeout: 3.0
-      end_margin: 0.005
     plant:
       dt: 0.001                      # the 1-D plant locates its switches inside a step
-      duration: 5.0
       camera_noise: 0.0005
       velocity_window: 3
-    controller:
-      variant: regrasp
-      open_loop_accel: 20.0
     realism:
       arm_profile: manipulator_h
       arm: true                      # limits, 8 ms command cycle, delay, lag, gain error
@@ -100,42 +62,13 @@
       arm_accel_tolerance: 0.1
       jaw_delay_tolerance: 0.3       # USB latency timer, return delay
       jaw_torque_tolerance: 0.1      # torque per current: the calibration's spread
-    sim:
-      arm: planar3                    # planar3 (Section 5) or iiwa (Section 6.1)
-      physics_dt: 0.001
-      control_period: 0.001
-      arm_command_interface: velocity
-      lockstep: true
-      lockstep_timeout: 0.5          # s of wall time
-      real_time_factor: 1.0          # free-running only
-      command_timeout: 0.05          # s of sim time: then the arm holds
-      slip_speed_threshold: 0.005    # m/s: pads at nu above, mu below
-      bar_guided: true
-      bar_section: cylinder
-      seed: 0
-    jaws:                            # the jaw servos: read by the simulator and both drivers
-      lever_arm: 0.05                # m: pad force = servo torque / lever arm
-      torque_limit: 8.4              # N m (MX-106R stall torque at 12 V)
     camera:
       rate: 60.0                     # the simulator, the 1-D plant and the controller alike
       width: 640                     # VGA, as USB cameras at 30-90 frames/s come
       height: 480
-      fov: 50.0
-      framing_margin: 0.1
       latency: 0.03
       pixel_noise: 2.0               # 8-bit units
     tracker:
-      mean_filter_window: 3
-      min_valid_frames: 5
-      max_jump: 0.03
-      max_speed: 10.0
-      marker_length: 0.012     # the simulator's end markers: spheres of the bar's radius on the ends
-      marker_inset: 0.0
-      jaw_occlusion_length: 0.0  # the pads flank the bar in the camera's view: they hide none of it
-      scale_memory: 0.5
-      scale_filter_window: 20
       perspective: true        # the bar tilts in the pads' plane, towards or away from the camera
       tilt_filter_window: 600
       tilt_std: 0.035          # about 2 deg: the prior; the bars of this file tilt up to 3 deg
-      publish_debug_image: false
-      reliable_images: true   # lockstep sim: every frame, repeatable under load

@@ -28,6 +28,7 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
         ("share/" + package_name + "/config", _repo_files("config/*.yaml")),
+        ("share/" + package_name + "/config/ros", _repo_files("config/ros/*.yaml")),
         ("share/" + package_name + "/config/foxglove", _repo_files("config/foxglove/*.json")),
     ],
     install_requires=["setuptools"],

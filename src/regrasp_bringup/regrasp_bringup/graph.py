@@ -34,7 +34,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
-from regrasp_common.config import ConfigError, read_yaml
+from regrasp_common.config import ConfigError, read_yaml, ros_params_file
 from regrasp_common.ros_env import ensure_ros_environment
 
 log = logging.getLogger(__name__)
@@ -116,10 +116,11 @@ def spec_of(name: str) -> NodeSpec:
 
 
 def check_config(config_path: str | Path) -> Path:
-    """The config file must exist and be a params file (its sections are checked by the nodes)."""
+    """The params file the nodes are given for a config file, which must exist and be a params
+    file (its sections are checked by the nodes): the file, or an overlay's flattened form."""
     p = Path(config_path)
     read_yaml(p)  # raises ConfigError naming the file
-    return p.resolve()
+    return ros_params_file(p.resolve())
 
 
 def arm_of(config_path: str | Path, arm: str | None) -> str:

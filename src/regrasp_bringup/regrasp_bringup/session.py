@@ -61,7 +61,7 @@ def emulated_gripper_rig(config_path, context, namespace="", real_time: bool = F
     simulator's jaw efforts (N)."""
     from rclpy.parameter import Parameter
 
-    from regrasp_common.config import load_config
+    from regrasp_common.config import load_config, ros_params_file
     from regrasp_common.sections.hardware import Hardware
     from regrasp_hardware.emulated_gripper_rig import EmulatedGripperRig
 
@@ -81,7 +81,7 @@ def emulated_gripper_rig(config_path, context, namespace="", real_time: bool = F
         context,
         hardware=Hardware(**emulated),
         jaws=jaws,
-        cli_args=["--ros-args", "--params-file", str(config_path)],
+        cli_args=["--ros-args", "--params-file", str(ros_params_file(config_path))],
         parameter_overrides=params,
         namespace=namespace,
     )

@@ -22,6 +22,9 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import hashlib
+import os
+import tempfile
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, Mapping
@@ -52,6 +55,11 @@ from regrasp_common.spec import check_choices, section_from_mapping, section_to_
 
 WILDCARD = "/**"
 ROS_PARAMETERS = "ros__parameters"
+# An overlay names the file it changes (relative to the overlay) under this top-level key; what it
+# sets replaces its base's values key by key (read_yaml). rcl's parser cannot read one: the nodes
+# get its flattened form (ros_params_file), and config/ros/ holds them for other tools.
+BASE_KEY = "base"
+MAX_OVERLAYS = 4  # overlays on overlays, at most
 
 
 # Limits of the YAML loader: a params file of this project is a few KiB with no aliases.
@@ -180,15 +188,76 @@ def read_yaml_mapping(
 
 
 def read_yaml(path: str | Path) -> dict[str, Any]:
-    """The shared section mapping of a params file (its `/**` block), or of a plain mapping."""
-    p = Path(path)
-    doc = read_yaml_mapping(p)
+    """The shared section mapping of a params file (its `/**` block), or of a plain mapping; an
+    overlay (a file with `base: <file>`) merged onto its base (merge_sections)."""
+    return _read_sections(Path(path), ())
+
+
+def _read_sections(p: Path, chain: tuple[Path, ...]) -> dict[str, Any]:
+    doc = dict(read_yaml_mapping(p))
+    base = doc.pop(BASE_KEY, None)
     if WILDCARD in doc:
         block = doc[WILDCARD]
         if not isinstance(block, Mapping) or ROS_PARAMETERS not in block:
             raise ConfigError(f"config file '{p}': '/**' must hold 'ros__parameters'")
-        return dict(block[ROS_PARAMETERS] or {})
-    return dict(doc)
+        data = dict(block[ROS_PARAMETERS] or {})
+    else:
+        data = dict(doc)
+    if base is None:
+        return data
+    if not isinstance(base, str) or not base.strip():
+        raise ConfigError(f"config file '{p}': {BASE_KEY} = {show(base)} must name a file")
+    base_path = p.parent / base
+    chain = (*chain, p.resolve())
+    if base_path.resolve() in chain or len(chain) > MAX_OVERLAYS:
+        names = " -> ".join(str(c.name) for c in (*chain, base_path))
+        raise ConfigError(f"config file '{p}': {BASE_KEY} files go round or too deep: {names}")
+    return merge_sections(_read_sections(base_path, chain), data)
+
+
+def merge_sections(base: Mapping[str, Any], overlay: Mapping[str, Any]) -> dict[str, Any]:
+    """`overlay` on `base`: a mapping merges key by key (recursively), any other value replaces
+    the base's (a list whole)."""
+    out = dict(base)
+    for key, value in overlay.items():
+        old = out.get(key)
+        if isinstance(old, Mapping) and isinstance(value, Mapping):
+            out[key] = merge_sections(old, value)
+        else:
+            out[key] = value
+    return out
+
+
+def is_overlay(path: str | Path) -> bool:
+    """Whether the file names a base (rcl's params parser cannot read it: see ros_params_file)."""
+    return BASE_KEY in read_yaml_mapping(path)
+
+
+def flattened_params(path: str | Path) -> str:
+    """The overlay `path` with its bases merged, as one ROS 2 params file."""
+    body = yaml.safe_dump({WILDCARD: {ROS_PARAMETERS: read_yaml(path)}}, sort_keys=False)
+    return (
+        f"# Generated from config/{Path(path).name} and its base files by `make configs`; do not\n"
+        "# edit: change the overlay, then regenerate (test_common_config_overlays checks it).\n"
+        + body
+    )
+
+
+def ros_params_file(path: str | Path) -> Path:
+    """A params file rclpy can read for `path`: the file itself, or for an overlay its flattened
+    form, written once per content under the temporary directory (shared by every process)."""
+    p = Path(path)
+    if not is_overlay(p):
+        return p
+    text = flattened_params(p)
+    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    out = Path(tempfile.gettempdir()) / "regrasp-params" / f"{p.stem}-{digest}.yaml"
+    if not out.is_file():
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = out.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, out)  # atomic: a process beside this one reads the whole file or none
+    return out
 
 
 # Section name -> dataclass. The order is the order of the reference files.

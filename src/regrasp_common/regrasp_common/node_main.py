@@ -19,6 +19,7 @@ import os
 import signal
 import sys
 import time
+from pathlib import Path
 from typing import Callable
 
 from regrasp_common.errors import ConfigError
@@ -195,6 +196,20 @@ def rt_priority_from_env() -> int:
     return value
 
 
+def params_files_flattened(argv: list[str]) -> list[str]:
+    """`argv` with each `--params-file` that names an overlay (a config with `base:`) replaced by
+    its flattened form (config.ros_params_file): rcl's parser reads one file at a time."""
+    from regrasp_common.config import ros_params_file
+
+    out = list(argv)
+    for i in range(len(out) - 1):
+        if out[i] == "--params-file" and out[i + 1].endswith((".yaml", ".yml")):
+            path = Path(out[i + 1])
+            if path.is_file():  # else rcl names the missing file
+                out[i + 1] = str(ros_params_file(path))
+    return out
+
+
 def run_node(make_node: Callable[[], object], args: list[str] | None = None) -> int:
     """Create the node after rclpy.init, spin it until Ctrl-C or shutdown, return an exit code.
 
@@ -222,8 +237,13 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None) -> 
 
     stop = StopRequest()
     old_handlers = stop.install()
+    try:
+        argv = params_files_flattened(list(args if args is not None else sys.argv))
+    except ConfigError as exc:
+        print(f"bad configuration: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     rclpy.init(
-        args=args if args is not None else sys.argv,
+        args=argv,
         signal_handler_options=SignalHandlerOptions.NO,
     )
     node = None
