@@ -87,7 +87,7 @@ def test_a_bar_sliding_towards_its_top_end_in_flight_is_caught_before_it_leaves(
         c.start(0.2)
         c.step(meas(0.0, y=0.03))  # the toss starts
         run = c._run
-        run.t_release = 0.0  # released: in flight, the catch not armed (the bar never rose)
+        run.flight.t_release = 0.0  # released: in flight, the catch not armed (the bar never rose)
         place_in(c, 0.0, Phase.FREE_FLIGHT)
         m = meas(0.1, y=0.012, y_dot=-0.3)
         caught = Flight.catch_check(c, run, m)
@@ -101,7 +101,7 @@ def test_a_bar_sliding_towards_its_top_end_in_flight_is_caught_before_it_leaves(
     c = RegraspController(P_REAL, "regrasp")
     c.start(0.2)
     c.step(meas(0.0, y=0.2))
-    c._run.t_release = 0.0
+    c._run.flight.t_release = 0.0
     place_in(c, 0.0, Phase.FREE_FLIGHT)
     assert Flight.catch_check(c, c._run, meas(0.1, y=0.15, y_dot=-0.3)) is None
 
@@ -170,19 +170,19 @@ def test_the_goal_clamp_learns_where_it_leaves_the_bar():
     )
     run = Run(y_goal=0.1, offset=0.07, t_start=0.0)
     learn_clamp(ctl, run, 0.003)  # held 3 mm short: the next clamp aims 3 mm further down
-    assert run.clamp_correction == pytest.approx(0.003)
+    assert run.slide.clamp_correction == pytest.approx(0.003)
     learn_clamp(ctl, run, -0.001)  # then 1 mm past it
-    assert run.clamp_correction == pytest.approx(0.002)
+    assert run.slide.clamp_correction == pytest.approx(0.002)
     learn_clamp(ctl, run, 0.005)  # bounded to MAX_CLAMP_CORRECTION goal tolerances
-    assert run.clamp_correction == pytest.approx(MAX_CLAMP_CORRECTION * 0.002)
-    before = run.clamp_correction
+    assert run.slide.clamp_correction == pytest.approx(MAX_CLAMP_CORRECTION * 0.002)
+    before = run.slide.clamp_correction
     learn_clamp(ctl, run, 0.05)  # a far miss is no clamp's bias
     learn_clamp(ctl, run, math.nan)
-    assert run.clamp_correction == before
+    assert run.slide.clamp_correction == before
     off = types.SimpleNamespace(options=PRESETS["paper_fixed"], p=ctl.p)
     run = Run(y_goal=0.1, offset=0.07, t_start=0.0)
     learn_clamp(off, run, 0.003)
-    assert run.clamp_correction == 0.0
+    assert run.slide.clamp_correction == 0.0
 
 
 def test_the_brake_settles_no_faster_than_the_arm_answers():

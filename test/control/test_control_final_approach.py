@@ -40,7 +40,7 @@ def _held(options, y_filter):
     c.start(GOAL)
     c.step(_camera(0.05, 0.3))  # a goal below the bar: the slide, no toss
     assert c.phase == Phase.SLIDE
-    place_in(c, 0.1, Phase.HOLD, "clamped (test)")
+    place_in(c, 0.1, Phase.HOLD, "clamped (test)", entry=_camera(0.1, y_filter))
     c._run.filter.start(0.1, y_filter, 0.0, y_sigma=1e-4)  # the slide model's confident guess
     return c
 
@@ -92,9 +92,9 @@ def _stepping(y_above):
     c.start(GOAL)
     c.step(_camera(0.05, 0.3))
     run = c._run
-    run.stepping = True
+    run.slide.stepping = True
     run.filter.start(0.09, GOAL + y_above, 0.0)  # as the hold leaves it
-    place_in(c, 0.1, Phase.SLIDE, "held short (test)")
+    place_in(c, 0.1, Phase.SLIDE, "held short (test)", entry=_camera(0.1, GOAL + y_above))
     return c, run
 
 
@@ -111,15 +111,15 @@ def test_a_resumed_slide_is_a_free_fall_pulse_timed_from_the_distance():
             opened.append(cmd.normal_force)
         t += P.control_period
     assert c.phase == Phase.HOLD and "pulse of" in c.transitions[-1].reason
-    assert run.pulse_length == pytest.approx(T)
+    assert run.pulse.length == pytest.approx(T)
     assert len(opened) == pytest.approx(T / P.control_period, abs=1.5)
     assert max(opened) == pytest.approx(P.f_min / P.nu)  # the jaws open, nothing of the cLQR
-    assert run.pulse_pending
+    assert run.pulse.pending
     # without stepped_approach the resumed slide is the cLQR's (and its goal clamp's)
     off = RegraspController(P, replace_options(PRESETS["regrasp"], stepped_approach=False))
     off.start(GOAL)
     off.step(_camera(0.05, 0.3))
-    off._run.stepping = True
+    off._run.slide.stepping = True
     off._run.filter.start(0.09, GOAL + d, 0.0)
     place_in(off, 0.1, Phase.SLIDE, "held short (test)")
     cmd = off.step(_camera(0.1, GOAL + d))
@@ -131,16 +131,16 @@ def test_the_pulse_timing_is_learned_from_each_fall():
     ctl = types.SimpleNamespace(p=p)
     fall = G - P.f_min / P.mass
     run = Run(y_goal=GOAL, offset=0.0, t_start=0.0)
-    run.pulse_length, run.pulse_pending = 0.03, True
+    run.pulse.length, run.pulse.pending = 0.03, True
     learn_pulse(ctl, run, 0.002)  # fell 2 mm in 30 ms: the jaws took t0 to let go
     t0 = 0.03 - math.sqrt(2.0 * 0.002 / fall)
-    assert run.pulse_t0 == pytest.approx(t0) and t0 > 0.0 and not run.pulse_pending
-    run.pulse_length = 0.02
+    assert run.pulse.t0 == pytest.approx(t0) and t0 > 0.0 and not run.pulse.pending
+    run.pulse.length = 0.02
     learn_pulse(ctl, run, 0.003)  # a second fall: t0 is the mean of the two
-    assert run.pulse_t0 == pytest.approx(0.5 * (t0 + 0.02 - math.sqrt(2.0 * 0.003 / fall)))
-    run.pulse_length = 0.05
+    assert run.pulse.t0 == pytest.approx(0.5 * (t0 + 0.02 - math.sqrt(2.0 * 0.003 / fall)))
+    run.pulse.length = 0.05
     learn_pulse(ctl, run, 0.0)  # no fall at all: the jaws never let go within T
-    assert run.pulse_t0 == pytest.approx(0.05)
+    assert run.pulse.t0 == pytest.approx(0.05)
 
 
 def test_the_slides_goal_clamp_comes_early_where_pulses_finish():
@@ -152,7 +152,7 @@ def test_the_slides_goal_clamp_comes_early_where_pulses_finish():
         c = RegraspController(P, replace_options(PRESETS["regrasp"], stepped_approach=stepped))
         c.start(GOAL)
         c.step(_camera(0.05, 0.3))
-        c._run.clamp_correction = 0.0
+        c._run.slide.clamp_correction = 0.0
         t, y = 0.06, GOAL + 0.01
         while c.phase == Phase.SLIDE and y > GOAL - 0.005:
             # a sample 40 ms old of a bar sliding at 5 cm/s: the prediction y - 2 mm
@@ -179,7 +179,7 @@ def _released(options, delay_s):
     assert c.phase == Phase.IMPULSE
     run = c._run
     run.arm.delay_steps = int(round(delay_s / P.control_period))
-    run.t_release, run.separated = 0.05, True
+    run.flight.t_release, run.flight.separated = 0.05, True
     place_in(c, 0.05, Phase.RELEASE_BRAKE, "released (test)")
     return c, run
 
@@ -214,7 +214,7 @@ def test_the_filter_lets_the_released_bar_go_after_the_jaws_delay(jaw_delay):
     c.step(_camera(0.05, 0.05))
     run = c._run
     run.arm.delay_steps = 0
-    run.t_release, run.separated = 0.05, True
+    run.flight.t_release, run.flight.separated = 0.05, True
     place_in(c, 0.05, Phase.RELEASE_BRAKE, "released (test)")
     speeds = {}
     t = 0.05

@@ -37,8 +37,8 @@ def pump_with_a_limited_arm(
         if c.phase != Phase.ENERGY_PUMPING and c.phase != Phase.IMPULSE:
             return c
         if v_cap is None:
-            m, e_goal = P.mass, c._run.toss.goal_energy
-            v_release = (2.0 * (e_goal - c._run.toss.start_energy) / m) ** 0.5
+            m, e_goal = P.mass, c._run.toss.law.goal_energy
+            v_release = (2.0 * (e_goal - c._run.toss.law.start_energy) / m) ** 0.5
             v_cap = v_cap_fraction * v_release
         capped = capped or v + cmd.accel * DT >= v_cap
         v = v - sag if capped else v + cmd.accel * DT
@@ -71,7 +71,7 @@ def test_with_tosses_left_a_stall_far_off_cuts_the_toss_short_and_plans_below_th
     assert c.phase == Phase.RELEASE_BRAKE, (c.phase, c.reason)
     assert "cut short" in c.reason and "re-toss" in c.reason
     assert c.tosses[0]["cut_short"]
-    cap = c._run.speed_cap
+    cap = c._run.recovery.speed_cap
     assert 0.0 < cap < float("inf")
     assert tossing.toss_limits(c, c._run).max_speed == cap
 

@@ -133,3 +133,32 @@ def test_core_imports_no_rclpy():
         "sys.exit(1 if 'rclpy' in sys.modules else 0)"
     )
     assert subprocess.run([sys.executable, "-c", code], timeout=60).returncode == 0
+
+
+def test_entering_a_phase_runs_its_set_up_once_before_its_first_command():
+    """ctl.enter: the target's on_enter, then its command, both on the same measurement; a phase's
+    own state is set up there, not detected later from timestamps."""
+    from regrasp_control.core.phases import PhaseController
+
+    calls = []
+
+    class Spy(PhaseController):
+        phase = Phase.SLIDE
+
+        def on_enter(self, ctl, run, m):
+            calls.append(("enter", m.t, ctl.phase))
+
+        def command(self, ctl, run, m):
+            calls.append(("command", m.t, ctl.phase))
+            return ctl.safe_hold_command(m)
+
+    c = RegraspController(P)
+    c.phases[Phase.SLIDE] = Spy()
+    c.start(0.04)  # below the start: the slide at once, no toss
+    c.step(meas(0.0, y=0.05))
+    c.step(meas(0.001, y=0.05))
+    assert calls == [
+        ("enter", 0.0, Phase.SLIDE),
+        ("command", 0.0, Phase.SLIDE),
+        ("command", 0.001, Phase.SLIDE),
+    ]

@@ -125,6 +125,6 @@ class CommandBuilder(RegraspReadout):
         run = self._run
         if run is None:
             return math.nan
-        if self._phase in (Phase.SLIDE, Phase.HOLD, Phase.DONE) or run.toss is None:
+        if self._phase in (Phase.SLIDE, Phase.HOLD, Phase.DONE) or run.toss.law is None:
             return goal_energy(self.p.mass, run.y_goal, 0.0)
-        return run.toss.goal_energy
+        return run.toss.law.goal_energy

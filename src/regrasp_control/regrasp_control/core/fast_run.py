@@ -128,13 +128,21 @@ class ControllerLike(Protocol):
     def hold_force(self, accel: float, floor: float = 0.0) -> float: ...
 
 
+class ClampLike(Protocol):
+    """Of the slide's state, what the fast hold sets: the bar is pinned at rest."""
+
+    clamped_at_rest: bool
+
+
 class RunLike(Protocol):
     """What the fast handlers read and write of the regrasp's memory (phases.Run). `fast` is set
     by `begin`, and the handlers run only then (the casts to FastRun below)."""
 
     fast: FastRun | None
     y_catch: float
-    clamped_at_rest: bool
+
+    @property
+    def slide(self) -> ClampLike: ...  # the fast hold pins the filter at rest
 
     @property
     def y_goal(self) -> float: ...
@@ -267,7 +275,7 @@ def remember_input(
     decel = brake_decel_low(ctl, fr, abs(cmd.accel), cmd.normal_force)
     if m.t - fr.t_clamp >= fr.clamp_speed / max(decel, 1e-6) - 1e-9:
         cast(BarStateFilter, run.filter).set_input(m.t, 0.0, AT_REST)
-        run.clamped_at_rest = True
+        run.slide.clamped_at_rest = True
         fr.input_t = math.nan
         if fr.pinned != fr.t_clamp:
             # where it stopped the model only bounds: the next frames decide y

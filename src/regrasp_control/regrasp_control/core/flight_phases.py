@@ -29,11 +29,11 @@ class Flight(PhaseController):
         self.phase = phase
 
     def command(self, ctl: Switcher, run: Run, m: Measurement) -> Command:
-        if math.isnan(run.t_release):
-            run.t_release = m.t
-            if run.tosses:
-                run.tosses[-1].t_release = m.t
-            run.separated = not ctl.options.release_on_braking
+        if math.isnan(run.flight.t_release):
+            run.flight.t_release = m.t
+            if run.recovery.tosses:
+                run.recovery.tosses[-1].t_release = m.t
+            run.flight.separated = not ctl.options.release_on_braking
         caught = self.catch_check(ctl, run, m)
         if caught:
             return caught
@@ -49,7 +49,7 @@ class Flight(PhaseController):
             # the bar leaves the jaws only where the gripper falls behind it: a brake settled over
             # a late arm's delay decelerates slower than g for most of the stop
             a = min(a, -min(p.brake_accel, SEPARATION_DECEL))
-        if not run.separated:
+        if not run.flight.separated:
             # the jaws hold the bar until the arm really brakes. Jaws that open late
             # (gripper.jaw_delay) are told that long before the brake acts (by the fitted delay),
             # so that they let go as it does: held on into the brake (30 m/s^2 for 16 ms) they
@@ -60,9 +60,9 @@ class Flight(PhaseController):
             if acting <= 0.0 and (
                 run.arm is None or run.arm.delay == 0.0 or lead > 0.0 or run.a_raw <= 0.0
             ):
-                run.separated = True
+                run.flight.separated = True
             else:
-                held = max(run.a_raw, run.last_accel, 0.0)
+                held = max(run.a_raw, run.toss.last_accel, 0.0)
                 return ctl.command(m, a, ctl.hold_force(held), p.mass * (G + max(run.a_raw, 0.0)))
         f_n = p.f_min / p.nu
         f = friction_force(f_n, m.y_dot, net_tangential_force(p.mass, a), p.mu, p.nu, p.epsilon)
@@ -74,14 +74,14 @@ class Flight(PhaseController):
         than catch.arm_velocity (|y_dot| <= epsilon for the paper as printed); at once near the
         bar's bottom end or after catch.max_flight_time."""
         p = ctl.p
-        new_sample = m.object_valid and m.object_stamp > run.t_release
+        new_sample = m.object_valid and m.object_stamp > run.flight.t_release
         reason = ""
-        rec = run.tosses[-1] if run.tosses else None
+        rec = run.recovery.tosses[-1] if run.recovery.tosses else None
         if new_sample and rec is not None and not m.y <= rec.y_apex:
             rec.y_apex = m.y
         if new_sample:
             reason = Flight.apex_reason(ctl, run, m) or Flight.bar_end_reason(ctl, run, m)
-        if not reason and m.t - run.t_release > p.max_flight_time:
+        if not reason and m.t - run.flight.t_release > p.max_flight_time:
             reason = f"no apex within catch.max_flight_time {p.max_flight_time} s: catch now"
         if not reason:
             return None
@@ -95,8 +95,8 @@ class Flight(PhaseController):
         catch.arm_velocity): why to catch, or ''."""
         p = ctl.p
         if m.y_dot > p.catch_arm_velocity:
-            run.catch_armed = True
-        if not run.catch_armed:
+            run.flight.catch_armed = True
+        if not run.flight.catch_armed:
             return ""
         if ctl.options.one_sided_catch:
             if m.y_dot <= p.epsilon:
@@ -119,7 +119,7 @@ class Flight(PhaseController):
         # jaws faster than gripper.jaw_delay would have let the bar go earlier than the filter
         # has it: the end rules allow for it until a frame exposed after the delay is in
         slack = run.release_slack(m.t, m.object_stamp, p.jaw_delay, p.object_period)
-        ahead += max(run.release_dv, 0.0) * slack
+        ahead += max(run.flight.release_dv, 0.0) * slack
         if m.y + ahead >= p.length - p.end_margin:
             # the clamp stops a rising bar within clamp_stop_distance: catch it before its end
             return f"bar near its bottom end in the jaws (y = {m.y:.4f} m): catch now"
@@ -130,7 +130,7 @@ class Flight(PhaseController):
             # lighter on friction than the file says; one camera frame more of fall)
             v = max(-m.y_dot, 0.0)
             down = 2.0 * ctl.clamp_stop_distance(m.y_dot) + v * p.object_period
-            down += max(-run.release_dv, 0.0) * slack
+            down += max(-run.flight.release_dv, 0.0) * slack
             if m.y - down <= p.end_margin:
                 return f"bar near its top end in the jaws (y = {m.y:.4f} m): catch now"
         return ""
@@ -144,7 +144,7 @@ class Catch(PhaseController):
 
     def command(self, ctl: Switcher, run: Run, m: Measurement) -> Command:
         p = ctl.p
-        run.stepping = False  # the slide after a catch is the cLQR's
+        run.slide.stepping = False  # the slide after a catch is the cLQR's
         if ctl.time_in_phase(m) >= p.clamp_duration - TIME_SLACK:
             nxt = ctl.after_catch(run, m)
             if nxt is not None:

@@ -10,6 +10,7 @@ import statistics
 from regrasp_control.core.messages import Command, Measurement, Phase
 from regrasp_control.core.phases import (
     TIME_SLACK,
+    HoldState,
     PhaseController,
     Run,
     Switcher,
@@ -40,6 +41,10 @@ class Hold(PhaseController):
 
     phase = Phase.HOLD
 
+    def on_enter(self, ctl: Switcher, run: Run, m: Measurement) -> None:
+        """A new hold: its measurement starts from the clamp commanded now."""
+        run.hold = HoldState(entry=m.t, after_pulse=run.pulse.pending)
+
     def command(self, ctl: Switcher, run: Run, m: Measurement) -> Command:
         p = ctl.p
         measured = ctl.options.measured_hold
@@ -49,14 +54,14 @@ class Hold(PhaseController):
             if y_held is None:  # not seen at rest under the clamp yet: hold on
                 return ctl.safe_hold_command(m, floor=self._floor(ctl))
             if run.filter is not None:
-                run.filter.start(run.hold_last, y_held, 0.0)
+                run.filter.start(run.hold.last, y_held, 0.0)
             m = dataclasses.replace(m, y=y_held, y_dot=0.0)
-            after_pulse = run.hold_after_pulse  # the error is the pulse's, not a clamp's bias
-            if run.pulse_pending:
-                learn_pulse(ctl, run, run.pulse_from - y_held)
+            after_pulse = run.hold.after_pulse  # the error is the pulse's, not a clamp's bias
+            if run.pulse.pending:
+                learn_pulse(ctl, run, run.pulse.from_y - y_held)
         error = m.y - run.y_goal
         # stopped short above the goal is not a fault when the slide may resume from there
-        short = ctl.options.resume_slide and run.resumes < MAX_RESUMES and error > 0.0
+        short = ctl.options.resume_slide and run.slide.resumes < MAX_RESUMES and error > 0.0
         if abs(error) > p.goal_tolerance and not short:
             return self.moved(ctl, run, m, error, after_pulse)
         if ctl.time_in_phase(m) >= p.hold_time - TIME_SLACK:
@@ -88,22 +93,22 @@ class Hold(PhaseController):
         if (
             ctl.options.resume_slide
             and error > RESUME_FRACTION * p.goal_tolerance
-            and run.resumes < MAX_RESUMES
-            and (run.clamped_at_rest or measured)
+            and run.slide.resumes < MAX_RESUMES
+            and (run.slide.clamped_at_rest or measured)
         ):
             # stopped short of the goal (an early clamp): the slide goes on from here
             if not after_pulse:
                 learn_clamp(ctl, run, error)
-            run.resumes += 1
-            run.stepping = True
-            run.rest_since = math.nan
-            run.integral = 0.0
+            run.slide.resumes += 1
+            run.slide.stepping = True
+            run.slide.rest_since = math.nan
+            run.slide.integral = 0.0
             return ctl.enter(m, Phase.SLIDE, f"held {error * 1e3:+.2f} mm above the goal: slide on")
         if abs(error) > p.goal_tolerance:  # short above it, and the slide cannot go on
             return ctl.abort_now(
                 m,
                 f"held at y = {m.y:.4f} m, {error * 1e3:+.2f} mm off the goal, beyond "
-                f"supervision.goal_tolerance (slides resumed: {run.resumes})",
+                f"supervision.goal_tolerance (slides resumed: {run.slide.resumes})",
             )
         ctl.finish(m.t, Phase.DONE, f"regrasp done at y = {m.y:.4f} m, error {error * 1e3:+.2f} mm")
         return ctl.safe_hold_command(m)
@@ -118,31 +123,27 @@ class Hold(PhaseController):
         """The median y of the camera samples exposed HOLD_SETTLE or more after this hold's
         clamp, once HOLD_SAMPLES are in (one false detection among them is outvoted); None
         before."""
-        entry = m.t - ctl.time_in_phase(m)
-        if entry != run.hold_entry:  # a new hold
-            run.hold_entry, run.hold_samples, run.hold_last = entry, [], -math.inf
-            run.hold_after_pulse = run.pulse_pending
         stamp, y = run.sample
-        if stamp >= entry + HOLD_SETTLE and stamp > run.hold_last and math.isfinite(y):
-            run.hold_samples.append(y)
-            run.hold_last = stamp
-        if len(run.hold_samples) < HOLD_SAMPLES:
+        if stamp >= run.hold.entry + HOLD_SETTLE and stamp > run.hold.last and math.isfinite(y):
+            run.hold.samples.append(y)
+            run.hold.last = stamp
+        if len(run.hold.samples) < HOLD_SAMPLES:
             return None
-        return statistics.median(run.hold_samples)
+        return statistics.median(run.hold.samples)
 
 
 def learn_pulse(ctl: Switcher, run: Run, fell: float) -> None:
     """stepped_approach: the pulse of length T let the bar fall `fell` (measured at rest before
     and after): t0 = T - sqrt(2 fell / a) for the next pulse; a pulse too short to move the bar
     says t0 >= T."""
-    T = run.pulse_length
+    T = run.pulse.length
     fall = pulse_fall(ctl.p)
     if fell > PULSE_MIN_FALL:  # t0 the mean of the pulses' (jaw hysteresis, friction ripple)
-        run.pulse_fits += 1
-        run.pulse_t0 += (T - math.sqrt(2.0 * fell / fall) - run.pulse_t0) / run.pulse_fits
+        run.pulse.fits += 1
+        run.pulse.t0 += (T - math.sqrt(2.0 * fell / fall) - run.pulse.t0) / run.pulse.fits
     else:
-        run.pulse_t0 = max(run.pulse_t0, T)
-    run.pulse_pending = False  # learned once per pulse
+        run.pulse.t0 = max(run.pulse.t0, T)
+    run.pulse.pending = False  # learned once per pulse
 
 
 def learn_clamp(ctl: Switcher, run: Run, error: float) -> None:
@@ -152,4 +153,4 @@ def learn_clamp(ctl: Switcher, run: Run, error: float) -> None:
     bound = MAX_CLAMP_CORRECTION * ctl.p.goal_tolerance
     if not ctl.options.learn_clamp or not abs(error) <= bound:
         return  # a far miss is no clamp's bias (an early stop in a fast slide, a lost catch)
-    run.clamp_correction = max(-bound, min(bound, run.clamp_correction + error))
+    run.slide.clamp_correction = max(-bound, min(bound, run.slide.clamp_correction + error))

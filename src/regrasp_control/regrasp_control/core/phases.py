@@ -61,95 +61,143 @@ def accept_tolerance(p: ControllerParams, options: ControllerOptions) -> float:
     return p.goal_tolerance * (SETTLE_ACCEPT_FRACTION if options.slide_integral else 1.0)
 
 
-@dataclass
+@dataclass(slots=True)
+class TossState:
+    """The toss under way (core/tossing.py starts one, core/toss_phases.py runs it)."""
+
+    law: EnergyToss | None = None  # its energy goal and law (14)
+    open_loop_time: float = 0.0  # the open-loop variant's push, s
+    rise: RiseMonitor = field(default_factory=RiseMonitor)  # stall watch of the energy pumping
+    last_accel: float = 0.0  # the law's (14) last command, m/s^2
+    t_start: float = math.nan
+    target: float = math.nan  # its catch point
+    aim: float = math.nan  # the catch point its energy goal was computed for
+
+
+@dataclass(slots=True)
+class Recovery:
+    """The tosses of this regrasp and what they taught (core/toss_plan.py): the catch points still
+    to toss to (the last one is y'_d), the tosses so far, the learned toss efficiency."""
+
+    y_final_catch: float = math.nan
+    plan: list[float] = field(default_factory=list)
+    tosses: list[TossRecord] = field(default_factory=list)
+    efficiency: TossEfficiency = field(default_factory=TossEfficiency)
+    speed_cap: float = math.inf  # the gripper speed at which a toss was seen to stall, m/s
+    refusal: str = ""  # why the last re-toss plan was refused
+
+
+@dataclass(slots=True)
+class FlightState:
+    """The release and the flight (core/flight_phases.py)."""
+
+    t_release: float = math.nan
+    catch_armed: bool = False
+    separated: bool = True  # the jaws have opened after the release
+    t_separated: float = math.nan  # when the state filter first had the bar released
+    # the relative speed the bar gains over gripper.jaw_delay if the jaws open at once (m/s)
+    release_dv: float = 0.0
+    release_open: bool = False  # the filter was told the jaws are open by now
+
+
+@dataclass(slots=True)
+class SlideState:
+    """The slide onto y_d (core/slide_phase.py) and its resumes after a hold short of it."""
+
+    clqr: clqr_mod.ClippedLqr | None = None
+    integral: float = 0.0  # of y - y_d over the slide's rest periods, m s
+    rest_since: float = math.nan
+    rest_y: float = math.nan  # filtered y when the bar was last seen moving (settle rule)
+    clamped_at_rest: bool = False  # the filter has pinned the bar at rest under a clamp
+    resumes: int = 0  # slides resumed after a hold short of the goal
+    # learn_clamp: how far below y_d the goal clamp aims, m (negative: above), from where the
+    # earlier clamps of this regrasp left the bar
+    clamp_correction: float = 0.0
+    stepping: bool = False  # this slide resumes from a hold short of the goal (pulses)
+
+
+@dataclass(slots=True)
+class PulseState:
+    """stepped_approach: the current pulse (its start, length, and the measured y it fell from)
+    and the learned t0 of the pulses."""
+
+    start: float = math.nan
+    length: float = math.nan
+    from_y: float = math.nan
+    t0: float = 0.0
+    fits: int = 0  # the pulses t0 is the mean of
+    pending: bool = False  # a pulse ended in a clamp whose hold has not measured it yet
+
+
+@dataclass(slots=True)
+class HoldState:
+    """The hold's measurement of where the clamp left the bar (core/hold_phase.py)."""
+
+    entry: float = math.nan  # when the current hold's clamp was commanded
+    samples: list[float] = field(default_factory=list)  # y of its samples after the clamp
+    last: float = -math.inf  # stamp of the last of them
+    after_pulse: bool = False  # the current hold follows a pulse
+
+
+@dataclass(slots=True)
+class EstimatorState:
+    """The online nu/m and mu/m estimates and their inputs (core/estimator_inputs.py)."""
+
+    slide: SlideEstimator | None = None
+    slip: SlipOnsetEstimator | None = None
+    slid: bool = False  # the bar was seen sliding in this slide
+    rest_ref: float = math.nan  # y at the start of the slide (slip onset watch)
+    rest_stamp: float = math.nan  # last sample stamp at which the bar was still at rest
+    last_sample: float = -math.inf  # stamp of the last camera sample fed to the estimators
+    first_slide: Estimate = UNKNOWN  # nu/m when the first sliding segment ended
+
+
+@dataclass(slots=True)
 class Run:
-    """What one regrasp remembers between steps."""
+    """What one regrasp remembers between steps: its goal and start, the state filter, and one
+    record per phase (or concern) that the phase's module owns."""
 
     y_goal: float
     offset: float
     t_start: float
     y_start: float = math.nan
     y_catch: float = math.nan
-    toss: EnergyToss | None = None
-    open_loop_time: float = 0.0
-    t_release: float = math.nan
-    catch_armed: bool = False
-    rest_since: float = math.nan
-    clqr: clqr_mod.ClippedLqr | None = None
     filter: BarStateFilter | None = None
-    integral: float = 0.0  # of y - y_d over the slide's rest periods, m s
-    rest_y: float = math.nan  # filtered y when the bar was last seen moving (settle rule)
-    clamped_at_rest: bool = False  # the filter has pinned the bar at rest under a clamp
-    rise: RiseMonitor = field(default_factory=RiseMonitor)  # stall watch of the energy pumping
-    last_accel: float = 0.0  # the law's (14) last command, m/s^2
-    # recovery (core/toss_plan.py): the catch points still to toss to (the last one is y'_d), the
-    # tosses so far, the learned toss efficiency
-    y_final_catch: float = math.nan
-    plan: list[float] = field(default_factory=list)
-    tosses: list[TossRecord] = field(default_factory=list)
-    efficiency: TossEfficiency = field(default_factory=TossEfficiency)
-    t_toss: float = math.nan  # start of the current toss
-    toss_target: float = math.nan  # its catch point
-    speed_cap: float = math.inf  # the gripper speed at which a toss was seen to stall, m/s
-    refusal: str = ""  # why the last re-toss plan was refused
-    toss_aim: float = math.nan  # the catch point its energy goal was computed for
-    # online estimates (core/online_estimation.py)
-    slide_est: SlideEstimator | None = None
-    slip_est: SlipOnsetEstimator | None = None
-    slid: bool = False  # the bar was seen sliding in this slide
-    rest_ref: float = math.nan  # y at the start of the slide (slip onset watch)
-    rest_stamp: float = math.nan  # last sample stamp at which the bar was still at rest
-    last_sample: float = -math.inf  # stamp of the last camera sample fed to the estimators
-    first_slide_estimate: Estimate = UNKNOWN  # nu/m when the first sliding segment ended
+    toss: TossState = field(default_factory=TossState)
+    recovery: Recovery = field(default_factory=Recovery)
+    flight: FlightState = field(default_factory=FlightState)
+    slide: SlideState = field(default_factory=SlideState)
+    pulse: PulseState = field(default_factory=PulseState)
+    hold: HoldState = field(default_factory=HoldState)
+    estimates: EstimatorState = field(default_factory=EstimatorState)
     fast: FastRun | None = None  # controller.mode fast
     # a late, inexact arm (predict_arm, release_on_braking, resume_slide)
     arm: ArmObserver | None = None  # the arm's fitted delay and gain
-    separated: bool = True  # the jaws have opened after the release
     v_raw: float = math.nan  # measured gripper speed of the last period (m.gripper_velocity is
     # the predicted one with predict_arm)
     a_raw: float = 0.0  # measured gripper acceleration over the last period
-    t_separated: float = math.nan  # when the state filter first had the bar released
-    # the relative speed the bar gains over gripper.jaw_delay if the jaws open at once (m/s)
-    release_dv: float = 0.0
-    release_open: bool = False  # the filter was told the jaws are open by now
-    resumes: int = 0  # slides resumed after a hold short of the goal
-    # learn_clamp: how far below y_d the goal clamp aims, m (negative: above), from where the
-    # earlier clamps of this regrasp left the bar
-    clamp_correction: float = 0.0
     # the camera's last valid sample as it came (stamp, y): what measured_hold judges on
     sample: tuple[float, float] = (-math.inf, math.nan)
-    hold_entry: float = math.nan  # when the current hold's clamp was commanded
-    hold_samples: list[float] = field(default_factory=list)  # y of its samples after the clamp
-    hold_last: float = -math.inf  # stamp of the last of them
-    # stepped_approach: the current pulse (its start, length, and the measured y it fell from) and
-    # the learned t0 of the pulses
-    pulse_start: float = math.nan
-    pulse_length: float = math.nan
-    pulse_from: float = math.nan
-    pulse_t0: float = 0.0
-    pulse_fits: int = 0  # the pulses t0 is the mean of
-    stepping: bool = False  # this slide resumes from a hold short of the goal
-    pulse_pending: bool = False  # a pulse ended in a clamp whose hold has not measured it yet
-    hold_after_pulse: bool = False  # the current hold follows a pulse
 
     def energy_toss(self) -> EnergyToss:
-        if self.toss is None:
+        if self.toss.law is None:
             raise RuntimeError("no toss was planned for this regrasp")
-        return self.toss
+        return self.toss.law
 
     def release_slack(self, t: float, newest_stamp: float, jaw_delay: float, frame: float) -> float:
         """How long the bar may have moved ahead of the state filter, s: since the release, while
         no camera frame exposed after gripper.jaw_delay has come in."""
-        if jaw_delay <= 0.0 or math.isnan(self.t_separated):
+        t_separated = self.flight.t_separated
+        if jaw_delay <= 0.0 or math.isnan(t_separated):
             return 0.0
-        if newest_stamp >= self.t_separated + jaw_delay + FRAMES_TO_TELL * frame:
+        if newest_stamp >= t_separated + jaw_delay + FRAMES_TO_TELL * frame:
             return 0.0  # frames since the jaws opened: the filter (inflated then) has been told
-        return max(t - self.t_separated, 0.0)
+        return max(t - t_separated, 0.0)
 
     def lqr(self) -> clqr_mod.ClippedLqr:
-        if self.clqr is None:
+        if self.slide.clqr is None:
             raise RuntimeError("no cLQR was set up for this regrasp")
-        return self.clqr
+        return self.slide.clqr
 
 
 def start_run(
@@ -166,9 +214,9 @@ def start_run(
     rest in the jaws (filter_state), the cLQR of the goal, and the catch point y'_d = y_d + lambda
     kept inside the bar (near its end the offset shrinks)."""
     run = Run(y_goal=y_goal, offset=offset, t_start=m.t, y_start=m.y)
-    run.efficiency.affine = options.learn_toss_loss
-    run.slide_est = SlideEstimator(p.object_state_noise, p.nu / p.mass)
-    run.slip_est = SlipOnsetEstimator()
+    run.recovery.efficiency.affine = options.learn_toss_loss
+    run.estimates.slide = SlideEstimator(p.object_state_noise, p.nu / p.mass)
+    run.estimates.slip = SlipOnsetEstimator()
     if options.predict_arm and arm:
         run.arm = ArmObserver(p.control_period)
         run.arm.reset(m.gripper_velocity)
@@ -182,7 +230,7 @@ def start_run(
         )
         filt.start(m.object_stamp, m.y, 0.0)
         filt.set_input(m.t, 0.0)
-    run.clqr = clqr_mod.ClippedLqr(
+    run.slide.clqr = clqr_mod.ClippedLqr(
         mass=p.mass,
         k1=gains[0],
         k2=gains[1],
@@ -195,7 +243,7 @@ def start_run(
     )
     run.y_catch = min(y_goal + offset, p.length - max(p.end_margin, 0.5 * (p.length - y_goal)))
     run.y_catch = max(run.y_catch, y_goal)
-    run.y_final_catch = run.y_catch
+    run.recovery.y_final_catch = run.y_catch
     return run
 
 
@@ -261,6 +309,11 @@ class PhaseController(abc.ABC):
     """One phase: the command of this period, and the hand-over when the phase's exit rule holds."""
 
     phase: Phase
+
+    def on_enter(self, ctl: Switcher, run: Run, m: Measurement) -> None:
+        """What the phase sets up as ctl.enter switches to it, before its first command (m: the
+        measurement of that period). Nothing by default."""
+        return None
 
     @abc.abstractmethod
     def command(self, ctl: Switcher, run: Run, m: Measurement) -> Command:

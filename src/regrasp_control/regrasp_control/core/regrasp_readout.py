@@ -56,22 +56,22 @@ class RegraspReadout(PhaseKernel):
     def tosses(self) -> list[dict[str, int | float | str]]:
         """Each toss of this regrasp so far: start, release, apex, catch (camera y, seconds)."""
         run = self._run
-        return [r.as_dict() for r in run.tosses] if run is not None else []
+        return [r.as_dict() for r in run.recovery.tosses] if run is not None else []
 
     @property
     def toss_efficiency(self) -> float:
         run = self._run
-        return run.efficiency.value if run is not None else 1.0
+        return run.recovery.efficiency.value if run is not None else 1.0
 
     # ---- online estimates (core/online_estimation.py) --------------------------------------------
     def nu_m_trusted(self) -> float | None:
         """nu/m from the slide once its relative sigma is below recovery.trust_sigma, else None."""
         run = self._run
-        if run is None or run.slide_est is None or not self.p.use_estimates:
+        if run is None or run.estimates.slide is None or not self.p.use_estimates:
             return None
         if not self.options.use_estimates:
             return None
-        e = run.slide_est.estimate()
+        e = run.estimates.slide.estimate()
         if not e.known or e.relative_sigma() > self.p.trust_sigma or e.samples < 10:
             return None
         return e.value
@@ -80,14 +80,16 @@ class RegraspReadout(PhaseKernel):
     def nu_over_m(self) -> Estimate:
         """The nu/m estimate of this regrasp (UNKNOWN before any slide), 1/(kg)."""
         run = self._run
-        return run.slide_est.estimate() if run is not None and run.slide_est else UNKNOWN
+        return (
+            run.estimates.slide.estimate() if run is not None and run.estimates.slide else UNKNOWN
+        )
 
     @property
     def first_slide_nu_over_m(self) -> Estimate:
         run = self._run
-        return run.first_slide_estimate if run is not None else UNKNOWN
+        return run.estimates.first_slide if run is not None else UNKNOWN
 
     @property
     def mu_over_m(self) -> Estimate:
         run = self._run
-        return run.slip_est.estimate() if run is not None and run.slip_est else UNKNOWN
+        return run.estimates.slip.estimate() if run is not None and run.estimates.slip else UNKNOWN

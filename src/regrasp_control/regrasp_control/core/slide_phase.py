@@ -44,9 +44,22 @@ class Slide(PhaseController):
 
     phase = Phase.SLIDE
 
+    def on_enter(self, ctl: Switcher, run: Run, m: Measurement) -> None:
+        """stepped_approach, resuming from a hold short above y_d: the pulse's length from where
+        the hold measured the bar (PULSE_AIM_ABOVE goal tolerances above y_d: a pulse that falls
+        long by the jaws' bus cycle is still on the goal, one that falls short is followed by
+        another)."""
+        p = ctl.p
+        if not (ctl.options.stepped_approach and run.slide.stepping):
+            return
+        d = max(m.y - run.y_goal - PULSE_AIM_ABOVE * p.goal_tolerance, 0.0)
+        pulse = run.pulse
+        pulse.start, pulse.from_y = m.t, m.y
+        pulse.length = max(pulse.t0, 0.0) + math.sqrt(2.0 * d / pulse_fall(p))
+
     def command(self, ctl: Switcher, run: Run, m: Measurement) -> Command:
         p, opts = ctl.p, ctl.options
-        if opts.stepped_approach and run.stepping:
+        if opts.stepped_approach and run.slide.stepping:
             return self.pulse(ctl, run, m)
         lo = min(p.end_margin, 0.5 * run.y_goal)
         hi = p.length - min(p.end_margin, 0.5 * (p.length - run.y_goal))
@@ -75,8 +88,8 @@ class Slide(PhaseController):
             # Stuck above the goal (the rest offset of a heavier-gripping / lighter bar): the
             # integral of the error lowers f until the bar slides on; frozen while it slides.
             if y_dot >= -INTEGRAL_SPEED and y > run.y_goal:
-                run.integral += (y - run.y_goal) * p.control_period
-            f = max(f - p.integral_gain * run.integral, p.f_min)
+                run.slide.integral += (y - run.y_goal) * p.control_period
+            f = max(f - p.integral_gain * run.slide.integral, p.f_min)
         if opts.slide_up_is_noise and y_dot > p.epsilon:
             y_dot = 0.0
         f_n = run.lqr().normal_force(f, y_dot)
@@ -97,7 +110,9 @@ class Slide(PhaseController):
         lqr = run.lqr()
         if nu_m is not None and abs(lqr.nu - nu_m * p.mass) > 1e-12:
             nu_eff = nu_m * p.mass
-            run.clqr = dataclasses.replace(lqr, nu=nu_eff, mu=max(nu_eff, p.mu * nu_eff / p.nu))
+            run.slide.clqr = dataclasses.replace(
+                lqr, nu=nu_eff, mu=max(nu_eff, p.mu * nu_eff / p.nu)
+            )
 
     @staticmethod
     def latency_margin(ctl: Switcher, m: Measurement, y_dot: float) -> float:
@@ -112,7 +127,7 @@ class Slide(PhaseController):
         """Where the goal clamp aims the bar's stop: y_d less the learned correction, plus, with
         the pulses that finish from above, the prediction's possible error and an aim above, m."""
         p, opts = ctl.p, ctl.options
-        aim = run.y_goal - run.clamp_correction
+        aim = run.y_goal - run.slide.clamp_correction
         if opts.stepped_approach:
             # short above y_d the pulses finish, past it only a re-toss can: the clamp comes early
             # by what the prediction over the sample's age may be off, within a bound
@@ -129,21 +144,13 @@ class Slide(PhaseController):
         no model of the sliding friction or of the camera's blind window decides where it stops."""
         p = ctl.p
         f_n = p.f_min / p.nu
-        fall = pulse_fall(p)
-        entry = m.t - ctl.time_in_phase(m)
-        if entry != run.pulse_start:
-            run.pulse_start, run.pulse_from = entry, m.y
-            # aimed PULSE_AIM_ABOVE goal tolerances above y_d: a pulse that falls long by the
-            # jaws' bus cycle is still on the goal, one that falls short is followed by another
-            d = max(m.y - run.y_goal - PULSE_AIM_ABOVE * p.goal_tolerance, 0.0)
-            run.pulse_length = max(run.pulse_t0, 0.0) + math.sqrt(2.0 * d / fall)
-        if ctl.time_in_phase(m) >= run.pulse_length - TIME_SLACK:
-            run.pulse_pending = True
+        if ctl.time_in_phase(m) >= run.pulse.length - TIME_SLACK:
+            run.pulse.pending = True
             return ctl.enter(
                 m,
                 Phase.HOLD,
-                f"pulse of {run.pulse_length * 1e3:.1f} ms from "
-                f"{(run.pulse_from - run.y_goal) * 1e3:+.2f} mm: clamp, firm static hold",
+                f"pulse of {run.pulse.length * 1e3:.1f} ms from "
+                f"{(run.pulse.from_y - run.y_goal) * 1e3:+.2f} mm: clamp, firm static hold",
             )
         a = ctl.brake_accel(m.gripper_velocity)
         f = friction_force(f_n, m.y_dot, net_tangential_force(p.mass, a), p.mu, p.nu, p.epsilon)
@@ -156,7 +163,7 @@ class Slide(PhaseController):
         p = ctl.p
         Slide.track_rest(ctl, run, m)
         error = m.y - run.y_goal
-        at_rest = not math.isnan(run.rest_since)
+        at_rest = not math.isnan(run.slide.rest_since)
         if at_rest and abs(error) <= p.hold_tolerance and abs(m.y_dot) <= p.rest_speed:
             return ctl.enter(
                 m,
@@ -164,7 +171,7 @@ class Slide(PhaseController):
                 f"in the band at y = {m.y:.4f} m, error {error * 1e3:+.2f} mm <= "
                 f"supervision.hold_tolerance: firm static hold",
             )
-        if at_rest and m.t - run.rest_since >= p.settle_time - TIME_SLACK:
+        if at_rest and m.t - run.slide.rest_since >= p.settle_time - TIME_SLACK:
             settled = Slide.settled(ctl, run, m, error)
             if settled is not None:
                 return settled
@@ -178,18 +185,21 @@ class Slide(PhaseController):
 
     @staticmethod
     def track_rest(ctl: Switcher, run: Run, m: Measurement) -> None:
-        """Since when the bar is at rest (run.rest_since; nan: moving). With the filter: its y
+        """Since when the bar is at rest (run.slide.rest_since; nan: moving). With the filter: its y
         has not drifted more than rest_speed * settle_time since then (its instantaneous y_dot is
         too noisy for a threshold near epsilon); without: |y_dot| <= rest_speed."""
         p = ctl.p
         if run.filter is not None:
-            if math.isnan(run.rest_since) or abs(m.y - run.rest_y) > p.rest_speed * p.settle_time:
-                run.rest_since, run.rest_y = m.t, m.y
+            if (
+                math.isnan(run.slide.rest_since)
+                or abs(m.y - run.slide.rest_y) > p.rest_speed * p.settle_time
+            ):
+                run.slide.rest_since, run.slide.rest_y = m.t, m.y
         elif abs(m.y_dot) <= p.rest_speed:
-            if math.isnan(run.rest_since):
-                run.rest_since = m.t
+            if math.isnan(run.slide.rest_since):
+                run.slide.rest_since = m.t
         else:
-            run.rest_since = math.nan
+            run.slide.rest_since = math.nan
 
     @staticmethod
     def settled(ctl: Switcher, run: Run, m: Measurement, error: float) -> Command | None:

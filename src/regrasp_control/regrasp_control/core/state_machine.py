@@ -345,7 +345,9 @@ class RegraspController(CommandBuilder):
             return self.terminal_hold(m)
         if self._run is None:
             raise RuntimeError(f"no regrasp to enter {target.name} in")
-        return self.phases[target].command(self, self._run, m)
+        phase = self.phases[target]
+        phase.on_enter(self, self._run, m)
+        return phase.command(self, self._run, m)
 
     def abort_now(self, m: Measurement, reason: str) -> Command:
         """End the regrasp in ABORT now: the safe hold."""

@@ -34,7 +34,7 @@ class Impulse(PhaseController):
         p = ctl.p
         elapsed = ctl.time_in_phase(m)
         if ctl.options.open_loop_toss:
-            left = run.open_loop_time - elapsed
+            left = run.toss.open_loop_time - elapsed
             if left <= TIME_SLACK:
                 return ctl.enter(m, Phase.RELEASE_BRAKE, "open-loop toss time elapsed: release")
             # the last period gets the fraction of the acceleration that ends the toss on time
@@ -51,7 +51,7 @@ class Impulse(PhaseController):
                     f"impulse done after {elapsed:.3f} s: the gripper rises at "
                     f"{m.gripper_velocity:.4f} m/s",
                 )
-            if m.t - run.t_toss > p.max_toss_time:
+            if m.t - run.toss.t_start > p.max_toss_time:
                 return ctl.abort_now(
                     m,
                     f"the gripper did not rise under the impulse in energy.max_duration "
@@ -81,7 +81,7 @@ class EnergyPumping(PhaseController):
         # the stall watch reads the measured speed: the predicted one (predict_arm) dips when a
         # command leaves the arm's fitted delay before its lag has let it act in full
         v_rise = run.v_raw if run.arm is not None and math.isfinite(run.v_raw) else v
-        if ctl.options.release_on_stall and run.rise.update(m.t, v_rise):
+        if ctl.options.release_on_stall and run.toss.rise.update(m.t, v_rise):
             gap = toss.gap_fraction(v)
             if gap <= p.stall_band:
                 # Near E'_d (14) asks for ever less: a flat or falling rise there is the asymptote
@@ -91,16 +91,17 @@ class EnergyPumping(PhaseController):
                     m,
                     Phase.RELEASE_BRAKE,
                     f"the gripper's rise stalled at y_w_dot = "
-                    f"{v:.4f} m/s (peak {run.rise.peak_velocity:.4f}) "
+                    f"{v:.4f} m/s (peak {run.toss.rise.peak_velocity:.4f}) "
                     f"with E {gap:.2%} short of E'_d, within energy.stall_band: release",
                 )
-            if run.rise.dropped or run.last_accel > STALL_ACCEL:
+            if run.toss.rise.dropped or run.toss.last_accel > STALL_ACCEL:
                 if ctl.options.retoss and ctl.tosses_left(run) >= 1 and gap < 1.0:
                     # cut short: release what the arm gave; the catch lands short and the
                     # next toss, planned at the efficiency learned from this one, goes on
-                    run.tosses[-1].cut_short = f"rise stalled with E {gap:.1%} short of E'_d"
+                    rec = run.recovery
+                    rec.tosses[-1].cut_short = f"rise stalled with E {gap:.1%} short of E'_d"
                     # the arm's speed there is its limit now: the next tosses plan below it
-                    run.speed_cap = min(run.speed_cap, max(run.rise.peak_velocity, 0.0))
+                    rec.speed_cap = min(rec.speed_cap, max(run.toss.rise.peak_velocity, 0.0))
                     return ctl.enter(
                         m,
                         Phase.RELEASE_BRAKE,
@@ -114,11 +115,11 @@ class EnergyPumping(PhaseController):
                     f"stalled at y_w_dot = {v:.4f} m/s with E "
                     f"{gap:.1%} short of E'_d (joint limits or reach?)",
                 )
-        if m.t - run.t_toss > p.max_toss_time:
+        if m.t - run.toss.t_start > p.max_toss_time:
             return ctl.abort_now(
                 m,
                 f"energy pumping did not reach E'_d in energy.max_duration {p.max_toss_time} s",
             )
         a = toss.accel(math.inf, v)
-        run.last_accel = a
+        run.toss.last_accel = a
         return ctl.held_command(a, m, run)

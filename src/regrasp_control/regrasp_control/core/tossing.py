@@ -61,7 +61,7 @@ def max_tosses(ctl: TossRules) -> int:
 
 def tosses_left(ctl: TossRules, run: Run) -> int:
     """The tosses this regrasp may still make."""
-    return max_tosses(ctl) - len(run.tosses)
+    return max_tosses(ctl) - len(run.recovery.tosses)
 
 
 def toss_allowance(ctl: TossRules) -> str:
@@ -85,7 +85,7 @@ def toss_limits(ctl: Tosser, run: Run | None) -> TossLimits:
         mass=p.mass,
         f_min=flight_friction(ctl),
         brake_accel=p.brake_accel,
-        max_speed=min(p.max_speed, run.speed_cap if run else math.inf),
+        max_speed=min(p.max_speed, run.recovery.speed_cap if run else math.inf),
         speed_margin=p.speed_margin,
     )
 
@@ -95,12 +95,14 @@ def plan(ctl: Tosser, run: Run, y: float) -> TossPlan:
     if not ctl.options.retoss:  # the paper: one toss, whatever the arm can do
         return plan_tosses(
             y,
-            run.y_final_catch,
+            run.recovery.y_final_catch,
             dataclasses.replace(toss_limits(ctl, run), max_speed=math.inf),
             1,
         )
     left = tosses_left(ctl, run)
-    return plan_tosses(y, run.y_final_catch, toss_limits(ctl, run), left, run.efficiency.value)
+    return plan_tosses(
+        y, run.recovery.y_final_catch, toss_limits(ctl, run), left, run.recovery.efficiency.value
+    )
 
 
 def first_toss(ctl: Tosser, run: Run, m: Measurement) -> Command:
@@ -109,7 +111,7 @@ def first_toss(ctl: Tosser, run: Run, m: Measurement) -> Command:
     first = plan(ctl, run, m.y)
     if first.refused:
         return ctl.abort_now(m, f"goal y_d = {run.y_goal:.4f} m cannot be reached: {first.reason}")
-    run.plan = list(first.catches)
+    run.recovery.plan = list(first.catches)
     return start_toss(ctl, run, m, "" if first.tosses == 1 else f"plan: {first.reason}; ")
 
 
@@ -121,9 +123,9 @@ def retoss(ctl: Tosser, run: Run, m: Measurement, why: str) -> Command | None:
         return None  # the fast mode has no re-toss (yet): its cLQR approach only lowers
     again = plan(ctl, run, m.y)
     if again.refused or not again.catches:
-        run.refusal = again.reason
+        run.recovery.refusal = again.reason
         return None
-    run.plan = list(again.catches)
+    run.recovery.plan = list(again.catches)
     return start_toss(ctl, run, m, f"{why}: re-toss; ")
 
 
@@ -131,7 +133,7 @@ def _aim(ctl: Tosser, run: Run, y: float, target: float) -> float:
     """Where the toss's energy aims from y for a catch at `target` (the toss's learned loss
     allowed for), kept below the bar's end margin."""
     p = ctl.p
-    eff = run.efficiency
+    eff = run.recovery.efficiency
     aim = y + planned_rise(y, target, eff.value, eff.loss)
     top = p.length - p.end_margin
     if eff.loss > 0.0:
@@ -142,13 +144,13 @@ def _aim(ctl: Tosser, run: Run, y: float, target: float) -> float:
 
 def _reset_for_toss(run: Run, m: Measurement) -> None:
     """The run's memory of the last toss and slide, cleared for a new toss from m."""
-    run.t_toss = m.t
-    run.rest_since, run.rest_y, run.integral = math.nan, math.nan, 0.0
-    run.slid, run.rest_ref, run.rest_stamp = False, math.nan, math.nan
-    run.t_release = math.nan
-    run.catch_armed = False
-    run.rise = RiseMonitor()
-    run.last_accel = 0.0
+    run.toss.t_start = m.t
+    run.slide.rest_since, run.slide.rest_y, run.slide.integral = math.nan, math.nan, 0.0
+    run.estimates.slid, run.estimates.rest_ref, run.estimates.rest_stamp = False, math.nan, math.nan
+    run.flight.t_release = math.nan
+    run.flight.catch_armed = False
+    run.toss.rise = RiseMonitor()
+    run.toss.last_accel = 0.0
     if run.arm is not None:
         # each toss fits the arm again: a regrasp that began with a slide (or a toss cut
         # short) has no fit yet, and an unfitted delay lets the brake limit-cycle
@@ -181,53 +183,55 @@ def _energy_toss(ctl: Tosser, y: float, aim: float, f_min: float) -> EnergyToss:
 
 
 def start_toss(ctl: Tosser, run: Run, m: Measurement, why: str) -> Command:
-    """Start the next toss of run.plan from y = m.y (the bar held at rest in the jaws)."""
+    """Start the next toss of run.recovery.plan from y = m.y (the bar held at rest in the jaws)."""
     p = ctl.p
-    target = run.plan[0]
+    target = run.recovery.plan[0]
     aim = _aim(ctl, run, m.y, target)
-    run.toss_target, run.toss_aim = target, aim
+    run.toss.target, run.toss.aim = target, aim
     _reset_for_toss(run, m)
     f_min = flight_friction(ctl)
-    run.toss = _energy_toss(ctl, m.y, aim, f_min)
-    run.tosses.append(
-        TossRecord(index=len(run.tosses) + 1, t_start=m.t, y_start=m.y, y_target=target, aim=aim)
+    run.toss.law = _energy_toss(ctl, m.y, aim, f_min)
+    run.recovery.tosses.append(
+        TossRecord(
+            index=len(run.recovery.tosses) + 1, t_start=m.t, y_start=m.y, y_target=target, aim=aim
+        )
     )
-    count = f"toss {len(run.tosses)} of at most {max_tosses(ctl)}: "
+    count = f"toss {len(run.recovery.tosses)} of at most {max_tosses(ctl)}: "
     if ctl.options.open_loop_toss:
         v = release_velocity(m.y, aim, p.mass, f_min, p.brake_accel)
-        run.open_loop_time = v / p.open_loop_accel
+        run.toss.open_loop_time = v / p.open_loop_accel
         return ctl.enter(
             m,
             Phase.IMPULSE,
             f"{why}{count}open-loop toss: {p.open_loop_accel} m/s^2 for "
-            f"{run.open_loop_time:.4f} s to release at {v:.4f} m/s",
+            f"{run.toss.open_loop_time:.4f} s to release at {v:.4f} m/s",
         )
     aimed = f" (aimed at {aim:.4f} m)" if abs(aim - target) > 1e-6 else ""
     return ctl.enter(
         m,
         Phase.IMPULSE,
         f"{why}{count}toss from y_o = {m.y:.4f} m to y'_d = {target:.4f} m{aimed}, "
-        f"E'_d = {run.toss.goal_energy:.5f} J",
+        f"E'_d = {run.toss.law.goal_energy:.5f} J",
     )
 
 
 def after_catch(ctl: Tosser, run: Run, m: Measurement) -> Command | None:
     """At the end of the catch clamp: record the toss, then the next toss, a re-toss, or None
     (go on to the slide)."""
-    rec = run.tosses[-1] if run.tosses else None
+    rec = run.recovery.tosses[-1] if run.recovery.tosses else None
     if rec is not None and math.isnan(rec.y_caught):
         rec.y_caught = m.y
         if not rec.cut_short:  # a cut toss tells the arm's limit (speed_cap), not the bar
-            run.efficiency.update(rec.aim - rec.y_start, m.y - rec.y_start)
-    if run.plan:
-        run.plan.pop(0)
+            run.recovery.efficiency.update(rec.aim - rec.y_start, m.y - rec.y_start)
+    if run.recovery.plan:
+        run.recovery.plan.pop(0)
     tol = accept_tolerance(ctl.p, ctl.options)
     if not below_reach(m.y, run.y_goal, tol):
         # within the slide's reach (it only lowers y): the rest of the plan is not needed
-        run.plan.clear()
+        run.recovery.plan.clear()
         return None
-    if run.plan:  # a toss of a multi-toss plan: on to the next, planned again from here
-        why = f"caught at y = {m.y:.4f} m on the way to {run.y_final_catch:.4f} m"
+    if run.recovery.plan:  # a toss of a multi-toss plan: on to the next, planned again from here
+        why = f"caught at y = {m.y:.4f} m on the way to {run.recovery.y_final_catch:.4f} m"
     else:
         why = (
             f"caught at y = {m.y:.4f} m, {(run.y_goal - m.y) * 1e3:.1f} mm below the goal "
@@ -240,6 +244,6 @@ def after_catch(ctl: Tosser, run: Run, m: Measurement) -> Command | None:
     return ctl.abort_now(
         m,
         f"{why}, and no toss is left ({toss_allowance(ctl)})"
-        if left < 1 or not run.refusal
-        else f"{why}; no re-toss can reach it: {run.refusal}",
+        if left < 1 or not run.recovery.refusal
+        else f"{why}; no re-toss can reach it: {run.recovery.refusal}",
     )
