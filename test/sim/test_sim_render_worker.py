@@ -109,6 +109,21 @@ def test_the_worker_ends_with_its_simulator_killed():
     assert not (_worker_pids() - before)
 
 
+def test_a_worker_whose_simulator_closes_mid_frame_ends_quietly():
+    """The simulator shut down with a frame requested and not collected: the worker's send hits
+    a closed pipe and it ends with status 0, no traceback in the node's log."""
+    scene = _scene(0.0)
+    try:
+        scene.reset(0.1)
+        poses = scene.render_poses()
+        worker = RenderWorker(scene.scene_kwargs)
+    finally:
+        scene.close()
+    worker.request(poses)
+    worker._conn.close()  # the simulator's end gone before the frame is sent
+    assert worker._proc.wait(timeout=30.0) == 0  # an uncaught BrokenPipeError exits 1
+
+
 def test_a_closed_scene_leaves_no_worker():
     scene = _scene(0.0)
     worker = RenderWorker(scene.scene_kwargs)

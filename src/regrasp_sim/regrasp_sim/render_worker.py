@@ -67,8 +67,11 @@ def _serve(conn: Connection) -> None:
             scene.set_render_poses(poses)
             frame = scene.render()
             m = frame.markers
-            conn.send((m.top, m.bottom, m.contact))
-            conn.send_bytes(memoryview(np.ascontiguousarray(frame.image)).cast("B"))
+            try:
+                conn.send((m.top, m.bottom, m.contact))
+                conn.send_bytes(memoryview(np.ascontiguousarray(frame.image)).cast("B"))
+            except (BrokenPipeError, ConnectionResetError):
+                return  # the simulator closed its end mid-frame (its shutdown): nothing to serve
     finally:
         scene.close()
 
