@@ -94,6 +94,44 @@ def test_the_gate_lets_a_track_that_stays_off_in():
     assert f.estimate((7 + MAX_REJECTIONS) / 60.0)[0] == pytest.approx(y_new, abs=1e-3)
 
 
+def test_a_false_detection_offered_each_period_is_refused_once_and_stays_refused():
+    """The controller offers the newest frame every control period until the next one comes
+    (200 Hz against a 60 Hz camera): one false detection is one refusal, however often it is
+    offered, and is never taken as a moved track."""
+    f = _held_filter(OUTLIER_GATE)
+    before = f.estimate(0.1)
+    glint = (6 / 60.0, 0.2 - 0.016)
+    assert [f.update(*glint) for _ in range(MAX_REJECTIONS + 3)] == [False] * (MAX_REJECTIONS + 3)
+    assert f.rejected == 1 and f.rejections == 1 and f.estimate(0.1) == before
+    assert f.update(7 / 60.0, 0.2)  # the next true frame is fused
+    assert f.estimate(0.12)[0] == pytest.approx(0.2, abs=1e-4)
+
+
+def _falling_track(f, t0, v0=-1.0, a=-9.0, frames=8, period=1 / 60.0):
+    """Frames of a bar that falls from 0.2 m at t0 while the filter's model says it is held."""
+    out = []
+    for k in range(1, frames + 1):
+        h = k * period
+        t = t0 + h
+        out.append((t, f.update(t, 0.2 + v0 * h + 0.5 * a * h * h), v0 + a * h))
+    return out
+
+
+def test_a_track_that_runs_away_from_the_model_is_taken_with_its_velocity():
+    """The model says the bar is held (an arm that did not brake as told) while it falls: after
+    the refusals the track is taken, and the velocity follows within a few frames (a filter that
+    only let y go kept the model's velocity and lost the bar in flight)."""
+    f = BarStateFilter(NOISE, 0.1, 3.0, gate=OUTLIER_GATE)
+    f.start(0.0, 0.2)
+    f.set_input(0.0, 0.0)
+    track = _falling_track(f, 0.0)
+    assert [taken for _, taken, _ in track[: MAX_REJECTIONS + 1]] == [False] * MAX_REJECTIONS + [
+        True
+    ]
+    t, _, v = track[-1]
+    assert f.estimate(t)[1] == pytest.approx(v, abs=0.3)
+
+
 @pytest.mark.parametrize("bad", [-1.0, math.nan, math.inf])
 def test_a_bad_gate_is_refused_naming_it(bad):
     with pytest.raises(ValueError, match="gate"):

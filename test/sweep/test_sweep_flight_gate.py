@@ -1,23 +1,20 @@
-"""A known failure (strict xfail): the state filter's validation gate can lose a bar in flight.
+"""The state filter's validation gate must not lose a bar in flight (once a strict xfail).
 
 Found by the rate_accuracy campaign (issue #26): draw 240 of config/manipulator_h_real.yaml's
 campaign (seed 12, before the parts' tolerances: realism.tolerances off here), at the real-time
-rate of 200 Hz, on the 1-D plant. The rise stalls at the
-arm's speed limit and the bar is released; in flight the filter predicts it on rising (about
-+0.7 m/s) while the camera sees it fall, refuses two samples in a row at the gate, and then takes
-the third with only its position's variance inflated: the velocity stays wrong, the apex is
-never seen, no catch comes, and the bar leaves the open jaws at its end. With the gate off
-(reject_outliers False) the same draw succeeds, and at 1 kHz it succeeds with the gate on. The
-fix belongs in regrasp_control.core.estimator.BarStateFilter.update (a track taken after
-rejections has an unknown velocity too); it changes the campaigns, so it comes with their rerun.
+rate of 200 Hz, on the 1-D plant. The rise stalls at the arm's speed limit and the bar is
+released; in flight the filter predicts it rising (about +0.7 m/s) while the camera sees it fall.
+The gate counted each period's offer of the same refused frame as a refusal (three offers of one
+60 Hz frame at 200 Hz), then took the track with only its position's variance inflated: the
+velocity stayed wrong, the apex was never seen, no catch came, and the bar left the open jaws at
+its end. BarStateFilter.update now counts a frame once and lets the velocity go too when the
+refused frames ran away from the prediction (test_control_estimator.py has both in small).
 """
 
 from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
-
-import pytest
 
 from regrasp_bringup.sweep.draws import draw_runs, parse_mismatch
 from regrasp_bringup.sweep.workers import run_model
@@ -55,11 +52,6 @@ def _cfg(rate_hz: float):
     )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the validation gate keeps a wrong velocity after it takes a moved track: the bar "
-    "is lost in flight (module doc)",
-)
 def test_a_bar_released_at_the_arms_speed_limit_is_caught_at_200_hz():
     cfg = _cfg(RATE_HZ)
     r = run_model(cfg, _draw_240(cfg), "regrasp")
@@ -67,7 +59,7 @@ def test_a_bar_released_at_the_arms_speed_limit_is_caught_at_200_hz():
 
 
 def test_the_same_draw_without_the_gate_is_caught():
-    # what makes the xfail above the gate's and nothing else's
+    # what made the loss above the gate's and nothing else's
     cfg = _cfg(RATE_HZ)
     no_gate = dataclasses.replace(PRESETS["regrasp"], reject_outliers=False)
     r = run_model(cfg, _draw_240(cfg), no_gate)

@@ -17,6 +17,7 @@ and the state re-predicted to the present.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections import deque
 from collections.abc import Iterator
@@ -78,6 +79,8 @@ class BarStateFilter:
         self.max_rejections = int(max_rejections)
         self.rejections = 0
         self.rejected = 0  # samples refused since the start
+        self._misses: list[float] = []  # the innovations of the samples refused in a row
+        self._refused_t = -math.inf  # the stamp of the last sample refused
 
     def start(
         self,
@@ -97,6 +100,8 @@ class BarStateFilter:
         self.inputs.append((float(t), 0.0, 0))
         self.started = True
         self.rejections = 0
+        self._misses = []
+        self._refused_t = -math.inf
 
     def set_input(self, t: float, u: float, event: int = 0) -> None:
         """The model acceleration of the joint from time t on (until the next call).
@@ -184,6 +189,8 @@ class BarStateFilter:
         prediction, and not yet max_rejections + 1 such samples in a row)."""
         if not self.started or not (stamp > self.t and math.isfinite(y)):
             return False
+        if stamp <= self._refused_t:
+            return False  # refused already (offered again each period until the next frame)
         x, P = self.x, self.P
         self._propagate(self.t, stamp)
         if self.gate > 0.0:
@@ -194,11 +201,27 @@ class BarStateFilter:
                     self.x, self.P = x, P
                     self.rejections += 1
                     self.rejected += 1
+                    self._misses.append(innovation)
+                    self._refused_t = stamp
                     return False
                 # the same story max_rejections + 1 times in a row: the bar is there
                 self.inflate_position(abs(innovation))
+                if self._drifting(innovation):
+                    # and the prediction ran away from it: its velocity is wrong too (an input
+                    # that did not act, the model's rise of a bar that fell), by about what an
+                    # acceleration error acting over the refused span would give
+                    self.inflate_velocity(2.0 * abs(innovation) / (stamp - self.t))
             self.rejections = 0
+            self._misses = []
         return self._fuse(stamp, y)
+
+    def _drifting(self, innovation: float) -> bool:
+        """The refused samples and this one missed the prediction on one side, each by more than
+        the one before: a track that moves away from the model, not a jump of the detection."""
+        misses = [*self._misses, innovation]
+        same_side = all(m > 0.0 for m in misses) or all(m < 0.0 for m in misses)
+        growing = all(abs(b) > abs(a) for a, b in itertools.pairwise(misses))
+        return len(misses) >= 2 and same_side and growing
 
     def _fuse(self, stamp: float, y: float) -> bool:
         """The Kalman update with a sample at `stamp` (x and P already predicted to it)."""
