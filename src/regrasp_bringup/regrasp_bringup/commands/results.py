@@ -33,7 +33,10 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from regrasp_bringup import result_producers  # noqa: F401  (registers the producers)
+    from regrasp_bringup import (  # noqa: F401  (register the producers)
+        result_producers,
+        result_producers_fast_real,
+    )
     from regrasp_bringup.results_code import stale_results
     from regrasp_bringup.results_registry import (
         REGISTRY,

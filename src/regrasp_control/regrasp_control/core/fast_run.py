@@ -65,6 +65,7 @@ class FastRun:
     prev_v: float = math.nan
     accel_meas: float = 0.0  # the gripper's measured acceleration over the last period, m/s^2
     approach: bool = False  # the cLQR final approach runs
+    approaches: int = 0  # final approaches begun again from a clamp above the goal
     slides: int = 0  # fast slides started in this regrasp
     t_clamp: float = math.nan  # when the jaws clamped a moving bar (catch, brake), s
     pinned: float = math.nan  # the t_clamp whose stop the filter was told
@@ -128,10 +129,14 @@ class ControllerLike(Protocol):
     def hold_force(self, accel: float, floor: float = 0.0) -> float: ...
 
 
-class ClampLike(Protocol):
-    """Of the slide's state, what the fast hold sets: the bar is pinned at rest."""
+class SlideLike(Protocol):
+    """Of the slide's state (phases.SlideState), what the fast hold sets: the bar pinned at rest,
+    and a final approach that goes on from a clamp above the goal."""
 
     clamped_at_rest: bool
+    stepping: bool
+    rest_since: float
+    integral: float
 
 
 class RunLike(Protocol):
@@ -142,7 +147,7 @@ class RunLike(Protocol):
     y_catch: float
 
     @property
-    def slide(self) -> ClampLike: ...  # the fast hold pins the filter at rest
+    def slide(self) -> SlideLike: ...
 
     @property
     def y_goal(self) -> float: ...

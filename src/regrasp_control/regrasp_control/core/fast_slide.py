@@ -5,6 +5,7 @@ to rest, the result confirmed for fast.hold_time."""
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, cast
 
 from regrasp_control.core.fast_plan import (
@@ -41,6 +42,10 @@ RELEASE_DECEL_MARGIN = 0.5  # m/s^2
 # A fast stop still above the goal by more than the accept bound slides again, fast, up to this many
 # slides in all; then the cLQR (28) makes the final approach.
 MAX_FAST_SLIDES = 3
+# The cLQR final approach's goal clamp aims on the latency and jaw delay the controller is told:
+# told wrong, it stops early, millimetres above the goal; the approach goes on from there this
+# many times more, then the regrasp ends held, the reason naming the stop.
+MAX_FAST_APPROACHES = 3
 
 
 # The fast stop aims this far above y_d (the brake's spread is all above its aim), m.
@@ -193,7 +198,33 @@ def hold(ctl: ControllerLike, run: RunLike, m: Measurement) -> Command:
                 m.t, Phase.DONE, f"regrasp done at y = {m.y:.4f} m, error {error * 1e3:+.2f} mm"
             )
             return ctl.safe_hold_command(m)
+        if fr.approach and error > p.goal_tolerance:
+            return _approach_again(ctl, run, m, error)
     return clamped(ctl, run, m, a, at_least=s.brake_force)
 
 
-__all__ = ["MAX_FAST_SLIDES", "hold", "slide", "start_slide"]
+def _approach_again(ctl: ControllerLike, run: RunLike, m: Measurement, error: float) -> Command:
+    """Settled above the goal after the final approach (its clamp came early): the approach goes
+    on from here, MAX_FAST_APPROACHES times, then the regrasp ends in the safe hold, named."""
+    fr = cast(FastRun, run.fast)
+    if fr.approaches >= MAX_FAST_APPROACHES:
+        ctl.finish(
+            m.t,
+            Phase.ABORT,
+            f"fast: held at y = {m.y:.4f} m, {error * 1e3:+.2f} mm off the goal after "
+            f"{fr.approaches + 1} final approaches, beyond supervision.goal_tolerance",
+        )
+        return ctl.safe_hold_command(m)
+    fr.approaches += 1
+    run.slide.stepping = False  # the cLQR's approach, as after a catch
+    run.slide.rest_since, run.slide.integral = math.nan, 0.0
+    ctl.go(
+        m.t,
+        Phase.SLIDE,
+        f"fast: held {error * 1e3:+.2f} mm above the goal after the final approach: it goes on",
+    )
+    fr.t_stage = m.t
+    return ctl.phases[Phase.SLIDE].command(ctl, run, m)
+
+
+__all__ = ["MAX_FAST_APPROACHES", "MAX_FAST_SLIDES", "hold", "slide", "start_slide"]
