@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from regrasp_bringup import result_producers  # noqa: F401  (registers the producers)
+from regrasp_bringup.commands.results import register_producers
 from regrasp_bringup.results_code import (
     code_record,
     import_closure,
@@ -19,6 +19,8 @@ from regrasp_bringup.results_code import (
     stale_results,
 )
 from regrasp_bringup.results_registry import REGISTRY
+
+register_producers()
 
 ROOT = Path(__file__).resolve().parents[2]
 

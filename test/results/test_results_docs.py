@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from regrasp_bringup import result_producers  # noqa: F401  (registers the producers)
+from regrasp_bringup.commands.results import register_producers
 from regrasp_bringup.results_registry import (
     DOC_FILES,
     REGISTRY,
@@ -16,6 +16,8 @@ from regrasp_bringup.results_registry import (
     rewrite_tables,
     stale_tables,
 )
+
+register_producers()
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -10,6 +10,21 @@ import sys
 from regrasp_common.config import ConfigError
 
 EXIT_OK, EXIT_FAILED = 0, 1
+# The modules that register the producers (results_registry.REGISTRY). A producer module of its
+# own, listed here rather than imported by result_producers.py, leaves the other results' sources
+# as they were when it is added.
+PRODUCER_MODULES = (
+    "regrasp_bringup.result_producers",
+    "regrasp_bringup.result_producers_fast_real",
+)
+
+
+def register_producers() -> None:
+    """Import every producer module (each registers its producers once, on import)."""
+    import importlib
+
+    for name in PRODUCER_MODULES:
+        importlib.import_module(name)
 
 
 def add_arguments(parser) -> None:
@@ -33,10 +48,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from regrasp_bringup import (  # noqa: F401  (register the producers)
-        result_producers,
-        result_producers_fast_real,
-    )
+    register_producers()
     from regrasp_bringup.results_code import stale_results
     from regrasp_bringup.results_registry import (
         REGISTRY,
