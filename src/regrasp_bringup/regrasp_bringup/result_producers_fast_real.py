@@ -9,10 +9,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from regrasp_bringup.result_producers import real_sweep
 from regrasp_bringup.results_registry import (
     REAL,
-    REAL_MISMATCH,
-    SEED,
     Producer,
     compact_sweep,
     failures_text,
@@ -56,16 +55,8 @@ register(
         "+-20 % mu and nu, +-33 % camera latency, +-2 % camera rate, the arm's and the jaws' "
         f"tolerances), {FAST_REAL_N} draws: regrasp and open_loop on the same draws",
         commands=(
-            (
-                "sweep",
-                "--config",
-                REAL,
-                "--n",
+            real_sweep(
                 FAST_REAL_N,
-                "--seed",
-                SEED,
-                "--mismatch",
-                REAL_MISMATCH,
                 "--controllers",
                 "regrasp,open_loop",
                 "--set",
