@@ -14,9 +14,22 @@ from regrasp_common.config import load_config
 from regrasp_common.variants import PRESETS, replace_options
 from regrasp_control.core.flight_phases import SEPARATION_BAND, SEPARATION_DECEL, Flight
 from regrasp_control.core.friction import G
-from regrasp_control.core.hold_phase import HOLD_SAMPLES, HOLD_SETTLE, Hold, learn_pulse
+from regrasp_control.core.hold_phase import (
+    HOLD_SAMPLES,
+    HOLD_SETTLE,
+    PULSE_MIN_FALL,
+    RESUME_FRACTION,
+    Hold,
+    learn_pulse,
+)
 from regrasp_control.core.phases import Run
-from regrasp_control.core.slide_phase import PULSE_AIM_ABOVE, SLIDE_AIM_ABOVE, STEPPED_AIM_ABOVE
+from regrasp_control.core.slide_phase import (
+    PULSE_AIM_ABOVE,
+    PULSE_SCATTER,
+    SLIDE_AIM_ABOVE,
+    STEPPED_AIM_ABOVE,
+    pulse_plan,
+)
 from regrasp_control.core.state_machine import (
     ControllerParams,
     Phase,
@@ -139,8 +152,31 @@ def test_the_pulse_timing_is_learned_from_each_fall():
     learn_pulse(ctl, run, 0.003)  # a second fall: t0 is the mean of the two
     assert run.pulse.t0 == pytest.approx(0.5 * (t0 + 0.02 - math.sqrt(2.0 * 0.003 / fall)))
     run.pulse.length = 0.05
-    learn_pulse(ctl, run, 0.0)  # no fall at all: the jaws never let go within T
-    assert run.pulse.t0 == pytest.approx(0.05)
+    # no fall the holds can tell from their noise: t0 is at least T less the time of such a fall,
+    # not T itself (a long t0 from one noisy hold makes the next pulse overshoot the goal)
+    learn_pulse(ctl, run, 0.0)
+    assert run.pulse.t0 == pytest.approx(0.05 - math.sqrt(2.0 * PULSE_MIN_FALL / fall))
+    before = run.pulse.t0
+    run.pulse.length = 0.01
+    learn_pulse(ctl, run, -0.0003)  # a short pulse the holds saw "rise": t0 does not go down
+    assert run.pulse.t0 == before
+
+
+def test_a_pulse_plans_part_of_the_way_and_never_nothing():
+    aim = PULSE_AIM_ABOVE * P.goal_tolerance
+    # before t0 is learned: down to the aim (the first pulse falls short anyway)
+    assert pulse_plan(0.004, aim, fits=0) == pytest.approx(0.004 - aim)
+    # after it: the fall's scatter grows with its length, so from far up it aims higher
+    far = pulse_plan(0.01, aim, fits=2)
+    assert far == pytest.approx((1.0 - PULSE_SCATTER) * (0.01 - aim))
+    assert 0.01 - far > aim + 0.002
+    # resumed just above the aim (the hold resumes from RESUME_FRACTION tolerances): half the way,
+    # not a pulse planned to fall nothing
+    near = 0.75 * aim
+    assert near > RESUME_FRACTION * P.goal_tolerance
+    for fits in (0, 3):
+        assert pulse_plan(near, aim, fits) == pytest.approx(0.5 * near)
+    assert pulse_plan(0.0, aim, 1) == 0.0
 
 
 def test_the_slides_goal_clamp_comes_early_where_pulses_finish():

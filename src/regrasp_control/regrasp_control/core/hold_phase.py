@@ -134,15 +134,15 @@ class Hold(PhaseController):
 
 def learn_pulse(ctl: Switcher, run: Run, fell: float) -> None:
     """stepped_approach: the pulse of length T let the bar fall `fell` (measured at rest before
-    and after): t0 = T - sqrt(2 fell / a) for the next pulse; a pulse too short to move the bar
-    says t0 >= T."""
+    and after): t0 = T - sqrt(2 fell / a) for the next pulse; a pulse that fell less than
+    PULSE_MIN_FALL (within the holds' noise) says only that t0 >= T - sqrt(2 PULSE_MIN_FALL / a)."""
     T = run.pulse.length
     fall = pulse_fall(ctl.p)
     if fell > PULSE_MIN_FALL:  # t0 the mean of the pulses' (jaw hysteresis, friction ripple)
         run.pulse.fits += 1
         run.pulse.t0 += (T - math.sqrt(2.0 * fell / fall) - run.pulse.t0) / run.pulse.fits
     else:
-        run.pulse.t0 = max(run.pulse.t0, T)
+        run.pulse.t0 = max(run.pulse.t0, T - math.sqrt(2.0 * PULSE_MIN_FALL / fall))
     run.pulse.pending = False  # learned once per pulse
 
 

@@ -30,6 +30,11 @@ CLAMP_LATENCY_SHARE = 0.5
 # (the jaws' bus and lag on both edges, the hold's measured start), and a pulse short of the goal
 # is finished by the next one while one past it is final.
 PULSE_AIM_ABOVE = 0.4
+# Once t0 is learned a pulse's fall still scatters by about a third of its length (the bus cycle
+# on both edges of a pulse of a few tens of ms): a pulse from further up aims this share of the
+# distance beyond PULSE_AIM_ABOVE higher, and one from close by at most halfway (else a bar
+# resumed just above the aim gets a pulse planned to fall nothing).
+PULSE_SCATTER = 0.25
 # ... and the goal clamp of the cLQR slide comes early by |y_dot| times the camera sample's age, at
 # most this many supervision.goal_tolerance (as MAX_CLAMP_CORRECTION bounds the learned aim),
 STEPPED_AIM_ABOVE = 3.0
@@ -52,8 +57,8 @@ class Slide(PhaseController):
         p = ctl.p
         if not (ctl.options.stepped_approach and run.slide.stepping):
             return
-        d = max(m.y - run.y_goal - PULSE_AIM_ABOVE * p.goal_tolerance, 0.0)
         pulse = run.pulse
+        d = pulse_plan(m.y - run.y_goal, PULSE_AIM_ABOVE * p.goal_tolerance, pulse.fits)
         pulse.start, pulse.from_y = m.t, m.y
         pulse.length = max(pulse.t0, 0.0) + math.sqrt(2.0 * d / pulse_fall(p))
 
@@ -226,6 +231,14 @@ class Slide(PhaseController):
             f"came to rest below the goal at y = {m.y:.4f} m (error "
             f"{error * 1e3:+.2f} mm): the slide cannot raise the bar",
         )
+
+
+def pulse_plan(above: float, aim: float, fits: int) -> float:
+    """The fall a pulse plans from `above` the goal, m: down to `aim` above it (after the first
+    pulse, PULSE_SCATTER of the distance beyond the aim higher), at most half the way."""
+    if fits > 0:
+        aim += PULSE_SCATTER * max(above - aim, 0.0)
+    return max(above - min(aim, 0.5 * above), 0.0)
 
 
 def pulse_fall(p: ControllerParams) -> float:
