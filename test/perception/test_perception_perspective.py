@@ -129,43 +129,80 @@ def test_the_pinhole_model_takes_out_most_of_a_tilted_bars_bias(real):
     assert max(pinhole) < 1.0e-3
 
 
-def _frame(top_y: float, tilt: float, weight: float):
+def _frame(tilt: float, y: float, outward: float = 0.0):
+    """The tracker's measurement of an exact frame of a bar tilted `tilt` (rad, top towards the
+    camera) at contact y, on VIEW, its end markers seen `outward` (a share of their distance
+    from the contact's image) further out, as the simulator's end spheres are."""
     from regrasp_perception.estimation import FULL, GraspMeasurement
 
+    depth = VIEW.contact_depth
+    jaw, top, bottom = _bar(
+        VIEW, (0.0, 0.0, depth), (0.0, -math.cos(tilt), math.sin(tilt)), y, 0.35
+    )
+    line = BarLine.through(VIEW, jaw, top)
+    r_top = line.distance(VIEW, top) * (1.0 + outward)
+    r_bottom = line.distance(VIEW, bottom) * (1.0 + outward)
+    a, weight = solve_tilt(line, r_top, r_bottom, 0.35, depth)
     return GraspMeasurement(
         valid=True,
-        y=0.1,
+        y=y,
         scale=600.0,
         axis=(0.0, -1.0),
         top=FULL,
         bottom=FULL,
-        top_centre=(320.0, top_y),
-        tilt=tilt,
+        top_centre=(float(top[0]), float(top[1])),
+        tilt=a,
         tilt_weight=weight,
+        tilt_frame=(*map(float, line.m), *map(float, line.e), r_top, r_bottom),
     )
 
 
 def _tracker(real):
     tracker = build_tracker(real.bar, real.tracker)
-    tracker.view = PinholeView(fx=500.0, fy=500.0, cx=320.0, cy=240.0, contact_depth=0.8)
+    tracker.view = VIEW
     return tracker
 
 
 def test_a_bar_at_rest_counts_once_towards_the_tilt(real):
     tracker = _tracker(real)
-    tracker._step(0.0, _frame(100.0, 0.05, 1.0))
+    tracker._step(0.0, _frame(0.05, 0.1))
     for k in range(50):  # at rest: the same pixels, the same quantisation error
-        tracker._step(0.01 * (k + 1), _frame(100.3, -0.05, 1.0))
+        tracker._step(0.01 * (k + 1), _frame(-0.05, 0.1))
     assert len(tracker._tilts) == 1
-    tracker._step(0.6, _frame(101.2, -0.05, 1.0))  # moved a pixel: a new place
+    tracker._step(0.6, _frame(-0.05, 0.11))  # moved: a new place
     assert len(tracker._tilts) == 2
-    assert tracker.tilt_prior() == pytest.approx(0.0, abs=1e-3)
+
+
+def test_the_tilt_is_fitted_with_the_end_markers_outward_bias(real):
+    """End markers seen 0.36 % further out than they are (the simulator's spheres, half hidden on
+    their inner side by the bar's body): each frame alone takes that for a tilt whose sign flips at
+    mid-bar; the fit over the frames tells the tilt and the bias apart, and y takes the depth at
+    which the ends' gap is the baseline."""
+    tilt, outward = math.radians(3.0), 0.0036
+    tracker = _tracker(real)
+    frames = [_frame(tilt, y, outward) for y in np.linspace(0.04, 0.31, 40)]
+    for k, m in enumerate(frames):
+        tracker._step(0.02 * k, m)
+    # what each frame says alone: off by more than half a degree, one way below mid-bar and the
+    # other above it
+    low = np.mean([m.tilt for m in frames if m.y < 0.1]) - math.sin(tilt)
+    high = np.mean([m.tilt for m in frames if m.y > 0.25]) - math.sin(tilt)
+    assert min(abs(low), abs(high)) > math.radians(0.5) and low * high < 0.0
+    assert tracker.tilt_prior() == pytest.approx(math.sin(tilt), abs=math.radians(0.1))
+    view = tracker._view_for_y()
+    assert view.contact_depth == pytest.approx(VIEW.contact_depth / (1.0 + outward), rel=2e-4)
+    m = frames[5]
+    line = BarLine(m=np.array(m.tilt_frame[0:2]), e=np.array(m.tilt_frame[2:4]))
+    y = line.along_bar(m.tilt_frame[4], tracker.tilt_prior(), view.contact_depth)
+    assert y == pytest.approx(m.y, abs=1e-4)
 
 
 def test_the_tilts_prior_holds_an_upright_bar_where_frames_tell_little(real):
     strong, weak = _tracker(real), _tracker(real)
-    for k in range(10):
-        strong._step(0.01 * k, _frame(100.0 + 2 * k, 0.04, 1e-2))  # contact far from mid-bar
-        weak._step(0.01 * k, _frame(100.0 + 2 * k, 0.04, 1e-7))  # at mid-bar
-    assert strong.tilt_prior() == pytest.approx(0.04, rel=0.02)
+    for k, (y_far, y_mid) in enumerate(
+        zip(np.linspace(0.04, 0.31, 12), np.linspace(0.172, 0.178, 12), strict=True)
+    ):
+        strong._step(0.01 * k, _frame(0.04, float(y_far)))  # across the bar
+        weak._step(0.01 * k, _frame(0.04, float(y_mid)))  # at mid-bar
+    assert strong.tilt_prior() == pytest.approx(math.sin(0.04), rel=0.02)
     assert abs(weak.tilt_prior()) < 0.2 * 0.04

@@ -193,6 +193,13 @@ def test_the_bar_tilts_by_the_runs_draw_in_the_pads_plane_and_slides_along_its_a
             assert local[1] == pytest.approx(0.0, abs=1e-4)
             assert math.atan2(local[0], local[2]) == pytest.approx(scene.tilt, abs=1e-3)
             assert gt.y < 0.12 - 0.005  # it slid: y is the top end's distance along the bar
+            # along its own axis, which still passes through the contact point (a slide along the
+            # gripper's axis would leave the pads holding it (y - L/2) sin(tilt) off its axis)
+            pc, _ = scene._contact_pose()
+            pos, _ = pb.getBasePositionAndOrientation(scene.h.bar, physicsClientId=scene._cid)
+            centre = grip.T @ (np.asarray(pos) - np.asarray(pc))
+            off_axis = centre - (centre @ local) * local
+            assert np.linalg.norm(off_axis) < 1e-4
         finally:
             scene.close()
     assert sides == {-1.0, 1.0}  # towards the camera and away from it

@@ -22,6 +22,7 @@ pinhole model instead, where a bar tilted towards the camera looks larger at its
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import deque
 from dataclasses import dataclass
@@ -29,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from regrasp_perception.markers import Blob, MarkerObservation
-from regrasp_perception.perspective import BarLine, PinholeView, solve_tilt
+from regrasp_perception.perspective import BarLine, PinholeView, fit_tilt, solve_tilt
 from regrasp_perception.velocity import VelocityEstimate
 
 # A marker whose visible span is shorter than its known length by more than this many pixels
@@ -47,6 +48,8 @@ TILT_SAMPLE_SPACING_PX = 1.0
 # How far a marker centre is off in pixels (binary masks: about a fifth of a pixel to half a pixel),
 # for what one frame's tilt is worth against the tilt's prior.
 CENTRE_NOISE_PX = 0.3
+# The prior of the end markers' common gap bias (perspective.py), pixels.
+GAP_BIAS_STD_PX = 1.0
 # y may leave [0, L] by this fraction of L (the jaw marker's width, rounding) before it is refused.
 Y_MARGIN_FRACTION = 0.05
 
@@ -117,6 +120,8 @@ class GraspMeasurement:
     # how well the frame tells it (0: not at all).
     tilt: float = math.nan
     tilt_weight: float = 0.0
+    # what the tracker's tilt fit keeps of the frame: its BarLine (m, e) and the ends' distances
+    tilt_frame: tuple[float, float, float, float, float, float] | None = None
 
 
 def invalid(reason: str, **kw) -> GraspMeasurement:
@@ -248,6 +253,7 @@ def measure_grasp(
     top_px = _point_on_axis(obs.top, u, top.a + top.b * k) if top else None
     bottom_px = _point_on_axis(obs.bottom, u, bottom.a + bottom.b * k) if bottom else None
     tilt, tilt_weight = math.nan, 0.0
+    tilt_frame = None
     ys = []
     if view is not None:
         depth = view.contact_depth
@@ -257,6 +263,7 @@ def measure_grasp(
         if top is not None and bottom is not None:
             a0 = tilt_prior if tilt_prior is not None else 0.0
             tilt, tilt_weight = solve_tilt(line, r_top, r_bottom, geom.marker_baseline, depth, a0)
+            tilt_frame = (*map(float, line.m), *map(float, line.e), r_top, r_bottom)
         a = tilt_prior if tilt_prior is not None else (tilt if math.isfinite(tilt) else 0.0)
         if top is not None:
             ys.append(geom.marker_inset + line.along_bar(r_top, a, depth))
@@ -285,6 +292,7 @@ def measure_grasp(
         bottom_centre=bottom_px,
         tilt=tilt,
         tilt_weight=tilt_weight,
+        tilt_frame=tilt_frame,
     )
     margin = Y_MARGIN_FRACTION * geom.bar_length
     if not (-margin <= y <= geom.bar_length + margin):
@@ -308,8 +316,8 @@ class BarTracker:
     Keeps the pixel scale and axis of the latest frame where both end markers were seen, for
     up to scale_memory seconds, so that y survives an end marker fully hidden by the jaws.
     With a `view` (the camera's intrinsics and the contact's depth) y comes from the pinhole
-    model, with the tilt averaged over the last tilt_window frames that show both ends, each
-    by how well it tells the tilt.
+    model, with the tilt fitted over the last tilt_window frames that show both ends, together
+    with the ends' common gap bias (perspective.fit_tilt).
     """
 
     def __init__(
@@ -339,36 +347,59 @@ class BarTracker:
         self._reference: ScaleReference | None = None
         self._scales: deque[float] = deque(maxlen=scale_window)
         self.view: PinholeView | None = None
-        self._tilts: deque[tuple[float, float]] = deque(maxlen=tilt_window)
+        self._tilts: deque[tuple[float, ...]] = deque(maxlen=tilt_window)  # tilt_frame rows
+        self._fit: tuple[float, float] | None = None  # (a_z, gap bias) of the frames so far
+        self._fit_stale = False
         self._tilt_sampled_at: tuple[float, float] | None = None  # top centre of the last sample
 
     def reset(self) -> None:
         self._reference = None
         self._scales.clear()
         self._tilts.clear()
+        self._fit, self._fit_stale = None, False
         self._tilt_sampled_at = None
         self.velocity.reset()
 
     def tilt_prior(self) -> float | None:
-        """The tilt of recent frames, each by its weight, drawn towards an upright bar by the
-        prior (tilt_std) as far as the frames tell little (None: no frame has told it yet).
+        """The tilt of recent frames, fitted with the end markers' common gap bias
+        (perspective.fit_tilt), drawn towards an upright bar (tilt_std) and no bias
+        (GAP_BIAS_STD_PX) as far as the frames tell little (None: no frame yet).
 
-        A frame's weight is the squared slope of its ends' gap in the tilt; its gap is off by
-        about sqrt(2) CENTRE_NOISE_PX, in metres at the contact's depth, so the prior weighs as
-        much as frames of total weight 2 (noise / tilt_std)^2."""
-        weight = sum(w for _, w in self._tilts)
-        if not weight > 0.0:
+        A frame's gap is off by about sqrt(2) CENTRE_NOISE_PX, in metres at the contact's depth,
+        so a prior of standard deviation sigma weighs as much as 2 (noise / sigma)^2 frames."""
+        view = self.view
+        if view is None or not self._tilts:
             return None
-        prior = 0.0
-        if self.view is not None:
-            noise = CENTRE_NOISE_PX * self.view.contact_depth / self.view.fx
-            prior = 2.0 * (noise / self.tilt_std) ** 2
-        return sum(a * w for a, w in self._tilts) / (weight + prior)
+        if self._fit_stale:
+            px = view.contact_depth / view.fx  # metres at the contact per pixel
+            noise = CENTRE_NOISE_PX * px
+            priors = (
+                2.0 * (noise / self.tilt_std) ** 2,
+                2.0 * (noise / (GAP_BIAS_STD_PX * px)) ** 2,
+            )
+            frames = np.array(self._tilts)
+            B, d = self.geometry.marker_baseline, view.contact_depth
+            a, b = fit_tilt(frames, B, d, *priors, start=self._fit or (0.0, 0.0))
+            if not math.isfinite(a) and self._fit is not None:  # lost from the last fit
+                a, b = fit_tilt(frames, B, d, *priors)
+            self._fit = (a, b) if math.isfinite(a) else None
+            self._fit_stale = False
+        return None if self._fit is None else self._fit[0]
 
     def _scale_prior(self) -> float | None:
         if self.scale_window == 1 or not self._scales:
             return None
         return sum(self._scales) / len(self._scales)
+
+    def _view_for_y(self) -> PinholeView | None:
+        """The view y is solved with: the contact's depth at which the fitted frames' gap is the
+        baseline (the end markers' centroids sit outward by about their slant, as if the bar
+        were nearer by that much: perspective.py)."""
+        view = self.view
+        if view is None or self.tilt_prior() is None or self._fit is None:
+            return view
+        B = self.geometry.marker_baseline
+        return dataclasses.replace(view, contact_depth=view.contact_depth * B / (B + self._fit[1]))
 
     def _tilt_for_y(self) -> float | None:
         """The tilt y is solved with: the average, or before any frame has told it the prior's
@@ -398,7 +429,7 @@ class BarTracker:
             self.geometry,
             self._recent_reference(t),
             self._scale_prior(),
-            self.view,
+            self._view_for_y(),
             self._tilt_for_y(),
         )
         return self._step(t, m)
@@ -415,8 +446,9 @@ class BarTracker:
             if prior is not None and abs(m.scale / prior - 1.0) > SCALE_CHANGE_FRACTION:
                 self._scales.clear()  # the view changed: start the smoothing afresh
             self._scales.append(m.scale)
-            if m.tilt_weight > 0.0 and self._moved_since_tilt_sample(m.top_centre):
-                self._tilts.append((m.tilt, m.tilt_weight))
+            if m.tilt_frame is not None and self._moved_since_tilt_sample(m.top_centre):
+                self._tilts.append(m.tilt_frame)
+                self._fit_stale = True
                 self._tilt_sampled_at = m.top_centre
         if not m.scale_from_memory and m.top != HIDDEN and m.bottom != HIDDEN:
             self._reference = ScaleReference(t=t, scale=self._scale_prior() or m.scale, axis=m.axis)

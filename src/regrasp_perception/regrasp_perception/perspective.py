@@ -21,8 +21,16 @@ w = -a_z (e.m) + sqrt(1 - a_z^2 (1 + |m|^2) + a_z^2 (e.m)^2), e the line's unit 
 
 The two end markers, a known baseline B apart, give a_z (s_top - s_bottom = B); near y = L / 2 the
 two ends' magnifications balance and a_z is poorly conditioned (the weight says how well each
-frame tells it). The tilt is the bar's, steady in the hand, so the tracker averages it over frames
-by these weights; y then follows from each end with that tilt.
+frame tells it). The tilt is the bar's, steady in the hand, so the tracker fits it over frames;
+y then follows from each end with that tilt.
+
+The end markers' centroids also sit off their centres, outward, by about a third of a percent of
+their distance from the contact's image (the bar's body hides the inner side of each end sphere
+from the camera's slanted view): the ends' gap reads long by b, which one frame alone takes for a
+tilt whose sign flips where the contact passes mid-bar (about 1 deg and 1 mm of y for 3/4 of a
+pixel), and the ends give y as if seen from nearer. `fit_tilt` finds a_z and b together from many
+frames (frames near mid-bar, which tell nothing of a_z, tell b); y then takes the contact's depth
+at which the gap is B, d B / (B + b).
 """
 
 from __future__ import annotations
@@ -127,4 +135,56 @@ def solve_tilt(
     return a, slope * slope
 
 
-__all__ = ["BarLine", "MAX_TILT", "PinholeView", "solve_tilt"]
+# fit_tilt: Gauss-Newton steps from the previous fit (the frames change by one at a time).
+FIT_STEPS = 3
+
+
+def frame_gaps(frames: np.ndarray, a: float, baseline: float, depth: float) -> np.ndarray:
+    """s(r_top) - s(r_bottom) - baseline of each frame at tilt a; frames: rows (m_x, m_y, e_x,
+    e_y, r_top, r_bottom), each a BarLine and its ends' distances."""
+    m, e, r_top, r_bottom = frames[:, 0:2], frames[:, 2:4], frames[:, 4], frames[:, 5]
+    em = np.einsum("ij,ij->i", e, m)
+    root = 1.0 - a * a * (1.0 + np.einsum("ij,ij->i", m, m)) + a * a * em * em
+    w = -a * em + np.sqrt(np.maximum(root, 0.0))
+    return r_top * depth / (w - r_top * a) - r_bottom * depth / (w - r_bottom * a) - baseline
+
+
+def fit_tilt(
+    frames: np.ndarray,
+    baseline: float,
+    depth: float,
+    p_tilt: float,
+    p_bias: float,
+    start: tuple[float, float] = (0.0, 0.0),
+) -> tuple[float, float]:
+    """(a_z, b): the tilt and the ends' common gap bias (m along the bar) that minimise
+
+        sum_i (gap_i(a_z) - b)^2 + p_tilt a_z^2 + p_bias b^2
+
+    over the frames (rows as in frame_gaps; p_tilt, p_bias: the priors' weights in frames' worth
+    of squared gap error), by Gauss-Newton from `start`."""
+    a, b = start
+    h = 1e-6
+    n = float(len(frames))
+    for _ in range(FIT_STEPS):
+        r = frame_gaps(frames, a, baseline, depth) - b
+        g = (
+            frame_gaps(frames, a + h, baseline, depth) - frame_gaps(frames, a - h, baseline, depth)
+        ) / (2.0 * h)
+        if not (np.all(np.isfinite(r)) and np.all(np.isfinite(g))):
+            return math.nan, math.nan
+        # normal equations of the step (da, db): Jacobian rows (g_i, -1)
+        s_aa, s_ab, s_bb = float(g @ g) + p_tilt, -float(g.sum()), n + p_bias
+        t_a = -(float(g @ r) + p_tilt * a)
+        t_b = -(-float(r.sum()) + p_bias * b)
+        det = s_aa * s_bb - s_ab * s_ab
+        if not det > 0.0:
+            return math.nan, math.nan
+        a += (t_a * s_bb - s_ab * t_b) / det
+        b += (s_aa * t_b - s_ab * t_a) / det
+        if abs(a) > MAX_TILT:
+            return math.nan, math.nan
+    return a, b
+
+
+__all__ = ["BarLine", "MAX_TILT", "PinholeView", "fit_tilt", "frame_gaps", "solve_tilt"]

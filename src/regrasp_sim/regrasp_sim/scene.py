@@ -521,14 +521,16 @@ class Scene:
         pb.resetBasePositionAndOrientation(h.bar, centre.tolist(), bar_orn, physicsClientId=c)
         pb.resetBaseVelocity(h.bar, [0, 0, 0], [0, 0, 0], physicsClientId=c)
         if self.sim.bar_guided:
-            # slides along its own axis (the child frame's z), turned by the tilt from the gripper's
+            # slides along its own axis, turned by the tilt from the gripper's: the joint axis is
+            # in the contact link's frame (the frame orientation turns only the bar), so it is the
+            # tilted axis itself, through the contact point
             h.guide = pb.createConstraint(
                 h.arm,
                 h.contact_idx,
                 h.bar,
                 -1,
                 pb.JOINT_PRISMATIC,
-                [0, 0, 1],
+                [math.sin(self.tilt), 0.0, math.cos(self.tilt)],
                 [0, 0, 0],
                 [0, 0, 0],
                 parentFrameOrientation=tilt,
