@@ -15,6 +15,7 @@ from regrasp_bringup.results_registry import (
     REAL,
     REAL_MISMATCH,
     SEED,
+    SIM_N,
     Producer,
     compact_sweep,
     failures_text,
@@ -246,9 +247,6 @@ register(
 )
 
 # ---- the simulator with the tracker in the loop --------------------------------------------------
-# The 50 draws: a simulated draw of this file takes 5-30 s of wall time here (graph start,
-# re-tosses), one worker per core.
-SIM_N = "50"
 register(
     Producer(
         name="sim_real",

@@ -19,6 +19,7 @@ from regrasp_bringup.results_registry import (
     REAL,
     REAL_MISMATCH,
     SEED,
+    SIM_N,
     Producer,
     compact_sweep,
     mm,
@@ -183,7 +184,7 @@ register(
 
 # ---- what the rate costs in accuracy, in lockstep ------------------------------------------------
 RATES = (1000.0, REAL_TIME_CONTROL_RATE_HZ)
-MODEL_N, SIM_N = "1000", "50"
+MODEL_N = "1000"
 SWEEP = ("--seed", SEED, "--mismatch", REAL_MISMATCH, "--controllers", "regrasp")
 
 

@@ -46,6 +46,9 @@ REAL = "config/manipulator_h_real.yaml"
 SEED = "12"
 MISMATCH = "mass=0.3,mu=0.2,nu=0.2"
 REAL_MISMATCH = MISMATCH + ",latency=0.33,camera_rate=0.02"
+# The simulator campaigns' draws (issue #30's 100): a simulated draw of that file takes 5-30 s of
+# wall time here (graph start, re-tosses), one worker per core.
+SIM_N = "100"
 MARK_END = "<!-- /results:{name} -->"
 
 

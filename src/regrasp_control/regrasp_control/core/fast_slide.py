@@ -186,13 +186,12 @@ def hold(ctl: ControllerLike, run: RunLike, m: Measurement) -> Command:
             return start_slide(ctl, run, m, f"fast: stopped {error * 1e3:.2f} mm above the goal")
         if error > accept_bound(ctl, run) and not fr.approach:
             fr.approach = True
-            ctl.go(
-                m.t,
-                Phase.SLIDE,
+            return _final_approach(
+                ctl,
+                run,
+                m,
                 f"fast: stopped {error * 1e3:.2f} mm above the goal: cLQR final approach",
             )
-            fr.t_stage = m.t
-            return ctl.phases[Phase.SLIDE].command(ctl, run, m)
         if abs(error) <= p.goal_tolerance:
             ctl.finish(
                 m.t, Phase.DONE, f"regrasp done at y = {m.y:.4f} m, error {error * 1e3:+.2f} mm"
@@ -218,12 +217,18 @@ def _approach_again(ctl: ControllerLike, run: RunLike, m: Measurement, error: fl
     fr.approaches += 1
     run.slide.stepping = False  # the cLQR's approach, as after a catch
     run.slide.rest_since, run.slide.integral = math.nan, 0.0
-    ctl.go(
-        m.t,
-        Phase.SLIDE,
+    return _final_approach(
+        ctl,
+        run,
+        m,
         f"fast: held {error * 1e3:+.2f} mm above the goal after the final approach: it goes on",
     )
-    fr.t_stage = m.t
+
+
+def _final_approach(ctl: ControllerLike, run: RunLike, m: Measurement, reason: str) -> Command:
+    """The cLQR final approach from a fast hold: SLIDE from now, its first command this period."""
+    ctl.go(m.t, Phase.SLIDE, reason)
+    cast(FastRun, run.fast).t_stage = m.t
     return ctl.phases[Phase.SLIDE].command(ctl, run, m)
 
 
