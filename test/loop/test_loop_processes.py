@@ -301,6 +301,9 @@ def test_a_composed_launch_runs_its_nodes_in_one_process(ros_context, tmp_path):
         SIM_CONFIG, arm="planar3", nodes=OURS, grace=5.0, log_dir=tmp_path, layout="composed"
     )
     probe = Node("launch_probe", context=ros_context)
+    pub = probe.create_publisher(NormalForceCommand, topics.NORMAL_FORCE_CMD, qos.CONTROL)
+    got = []
+    probe.create_subscription(Float64MultiArray, topics.GRIPPER_COMMANDS, got.append, qos.CONTROL)
     try:
         procs = launcher.start()
         assert [p.name for p in procs] == ["loop"]
@@ -308,6 +311,12 @@ def test_a_composed_launch_runs_its_nodes_in_one_process(ros_context, tmp_path):
             f"nodes not seen: {probe.get_node_names()}"
         )
         assert processes_of(launcher.launch_id) == [procs[0].pid]
+        # a node's name shows as soon as it is made, before the process serves (its stop handler
+        # comes then; a SIGINT during bring-up is an interrupted start, exit 130): wait for the
+        # gripper driver to answer
+        assert spin_until(probe, lambda: pub.get_subscription_count() > 0, 30.0)
+        pub.publish(NormalForceCommand(normal_force=9.0))
+        assert spin_until(probe, lambda: bool(got), 10.0), "the composed process does not serve"
     finally:
         probe.destroy_node()
         codes = launcher.stop()
