@@ -80,7 +80,7 @@
     tracker:
       mean_filter_window: 3
       min_valid_frames: 5
-      max_jump: 0.03
+      max_jump: 0.1            # a bar sliding its whole length (2.6 m/s) moves 0.09 m in a 30 Hz frame
       max_speed: 10.0
       marker_length: 0.02     # the simulator's end markers: spheres of the bar's radius on the ends
       marker_inset: 0.0

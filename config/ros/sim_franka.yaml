@@ -84,7 +84,7 @@
     tracker:
       mean_filter_window: 3
       min_valid_frames: 5
-      max_jump: 0.03
+      max_jump: 0.1
       max_speed: 10.0
       marker_length: 0.02
       marker_inset: 0.0

@@ -1,10 +1,12 @@
 """Unit tests of the velocity estimator (ROS-free)."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+from regrasp_common.config import load_config
 from regrasp_perception.velocity import VelocityEstimator, backward_difference
 
 
@@ -154,3 +156,32 @@ def test_reset_forgets_samples():
 def test_bad_parameters_are_refused(kwargs, match):
     with pytest.raises(ValueError, match=match):
         VelocityEstimator(**kwargs)
+
+
+SIM_CONFIGS = sorted(
+    p
+    for p in (Path(__file__).resolve().parents[2] / "config").glob("*.yaml")
+    if "tracker:" in p.read_text() or "base:" in p.read_text()
+)
+
+
+@pytest.mark.parametrize("path", SIM_CONFIGS, ids=lambda p: p.name)
+def test_a_bar_sliding_its_whole_length_stays_tracked_at_the_files_camera_rate(path):
+    # The fastest a bar moves in the jaws without a toss: a free fall over its length, to
+    # sqrt(2 g L). The jump and speed gates must pass it at the file's camera rate, a frame dropped
+    # at the fastest point included; at 0.03 m the 60 Hz files lost the long downward slides.
+    cfg = load_config(path, sections=("bar", "camera", "tracker"))
+    tr, L = cfg.tracker, cfg.bar.length
+    est = VelocityEstimator(
+        window=tr.mean_filter_window,
+        max_jump=tr.max_jump,
+        min_samples=tr.min_valid_frames,
+        max_speed=tr.max_speed,
+    )
+    period = 1.0 / cfg.camera.rate
+    times = list(np.arange(0.0, math.sqrt(2.0 * L / 9.81), period))
+    del times[-2]  # the dropped frame
+    last = None
+    for t in times:
+        last = est.update(float(t), 0.5 * 9.81 * t * t)
+    assert last.valid, f"{path.name}: {last.reason}"

@@ -21,12 +21,13 @@ class Tracker:
         default=3,
     )
     max_jump: float = spec(
-        "Largest change of y between two frames a bar can make; more is a misread",
+        "Largest change of y between two frames a bar can make (a bar sliding freely over "
+        "its length reaches sqrt(2 g L); at the camera's slowest rate); more is a misread",
         unit="m",
         lo=0.0,
         lo_open=True,
         hi=5.0,
-        default=0.03,
+        default=0.1,
     )
     max_speed: float = spec(
         "Largest |y_dot| between two frames a bar can make; more is a misread",
