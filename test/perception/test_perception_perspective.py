@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from regrasp_common.config import load_config
+from regrasp_perception.estimation import FULL, PARTIAL
 from regrasp_perception.perspective import BarLine, PinholeView, solve_tilt
 from regrasp_perception.tracker_node import build_tracker
 from regrasp_sim.scene import Scene
@@ -88,9 +89,10 @@ def real():
     return load_config(CONFIG, sections=("sim", "camera", "tracker", "realism", "friction", "jaws"))
 
 
-def _final_error(cfg, seed: int, view: bool) -> tuple[float, float, float]:
-    """A run's worth of frames of a tilted bar (up the bar, back down, then at rest at the goal) at
-    the file's VGA camera: the tracker's final error, the scene's tilt and the tracker's."""
+def _error_at_rest(cfg, seed: int, goal: float = 0.11, view: bool = True):
+    """A run's worth of frames of a tilted bar (up the bar, back down, then at rest at `goal`) at
+    the file's VGA camera, no pixel noise: the tracker's final error and measurement, the scene's
+    tilt and the tracker's."""
     sim = dataclasses.replace(cfg.sim, seed=seed)
     camera = dataclasses.replace(cfg.camera, pixel_noise=0.0)
     scene = Scene(cfg.bar, cfg.friction, sim, camera, jaws=cfg.jaws, realism=cfg.realism)
@@ -98,14 +100,15 @@ def _final_error(cfg, seed: int, view: bool) -> tuple[float, float, float]:
         tracker = build_tracker(cfg.bar, cfg.tracker)
         if view:
             tracker.view = PinholeView.from_k(scene.cam.K, scene.cam.distance)
-        path = [*np.linspace(0.09, 0.22, 12), *np.linspace(0.22, 0.11, 12), *[0.11] * 4]
+        path = [*np.linspace(0.09, 0.22, 12), *np.linspace(0.22, goal, 12), *[goal] * 4]
         for k, y in enumerate(path):
             scene.reset(float(y))
             frame = scene.render()
             m = tracker.process(0.016 * k, frame.image).measurement
             assert m.valid, m.reason
         prior = tracker.tilt_prior()
-        return m.y - frame.y, scene.tilt, (math.nan if prior is None else -math.asin(prior))
+        told = math.nan if prior is None else -math.asin(prior)
+        return m.y - frame.y, m, scene.tilt, told
     finally:
         scene.close()
 
@@ -115,8 +118,8 @@ def test_the_pinhole_model_takes_out_most_of_a_tilted_bars_bias(real):
     assert real.tracker.perspective and (real.camera.width, real.camera.height) == (640, 480)
     plain, pinhole = [], []
     for seed in (5, 6, 7):
-        e_plain, tilt, _ = _final_error(real, seed, view=False)
-        e_pin, _, told = _final_error(real, seed, view=True)
+        e_plain, _, tilt, _ = _error_at_rest(real, seed, view=False)
+        e_pin, _, _, told = _error_at_rest(real, seed)
         assert abs(math.degrees(tilt)) > 2.5
         assert told == pytest.approx(tilt, abs=math.radians(1.5))  # camera: top towards it
         plain.append(abs(e_plain))
@@ -133,7 +136,7 @@ def _frame(tilt: float, y: float, outward: float = 0.0):
     """The tracker's measurement of an exact frame of a bar tilted `tilt` (rad, top towards the
     camera) at contact y, on VIEW, its end markers seen `outward` (a share of their distance
     from the contact's image) further out, as the simulator's end spheres are."""
-    from regrasp_perception.estimation import FULL, GraspMeasurement
+    from regrasp_perception.estimation import GraspMeasurement
 
     depth = VIEW.contact_depth
     jaw, top, bottom = _bar(
@@ -189,12 +192,27 @@ def test_the_tilt_is_fitted_with_the_end_markers_outward_bias(real):
     high = np.mean([m.tilt for m in frames if m.y > 0.25]) - math.sin(tilt)
     assert min(abs(low), abs(high)) > math.radians(0.5) and low * high < 0.0
     assert tracker.tilt_prior() == pytest.approx(math.sin(tilt), abs=math.radians(0.1))
-    view = tracker._view_for_y()
-    assert view.contact_depth == pytest.approx(VIEW.contact_depth / (1.0 + outward), rel=2e-4)
+    B = tracker.geometry.marker_baseline
+    depth = VIEW.contact_depth * B / (B + tracker.gap_bias())
+    assert depth == pytest.approx(VIEW.contact_depth / (1.0 + outward), rel=2e-4)
     m = frames[5]
     line = BarLine(m=np.array(m.tilt_frame[0:2]), e=np.array(m.tilt_frame[2:4]))
-    y = line.along_bar(m.tilt_frame[4], tracker.tilt_prior(), view.contact_depth)
+    y = line.along_bar(m.tilt_frame[4], tracker.tilt_prior(), depth)
     assert y == pytest.approx(m.y, abs=1e-4)
+
+
+def test_an_end_located_by_its_edge_takes_no_centroid_bias(real):
+    """The fitted gap bias is the centroids' (the bar's body hides each end sphere's inner side);
+    an end marker partly hidden is located by its intact edge, which no slanted view moves: its y
+    is solved at the contact's own depth. Static frames of the simulator where the bottom marker is
+    partly hidden: with the bias applied to it too, y read 0.3-0.6 mm long."""
+    errors = []
+    for seed, goal in ((5, 0.11), (6, 0.11), (7, 0.035)):
+        e, m, _, _ = _error_at_rest(real, seed, goal)
+        assert m.bottom == PARTIAL and m.top == FULL, (seed, goal, m.top, m.bottom)
+        errors.append(e)
+    print(f"|y error| with the bottom marker partial {np.round(np.abs(errors) * 1e3, 2)} mm")
+    assert max(np.abs(errors)) < 0.25e-3
 
 
 def test_the_tilts_prior_holds_an_upright_bar_where_frames_tell_little(real):

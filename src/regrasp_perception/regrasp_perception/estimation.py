@@ -22,7 +22,6 @@ pinhole model instead, where a bar tilted towards the camera looks larger at its
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections import deque
 from dataclasses import dataclass
@@ -201,6 +200,7 @@ def measure_grasp(
     scale_prior: float | None = None,
     view: PinholeView | None = None,
     tilt_prior: float | None = None,
+    gap_bias: float = 0.0,
 ) -> GraspMeasurement:
     """y from the markers of one image.
 
@@ -209,7 +209,10 @@ def measure_grasp(
     (the measured scale is still reported, to feed the smoothing): the scale's pixel
     quantisation then no longer enters y, and y is the mean of what the two ends give.
     view: y in the pinhole model (perspective.py) with tilt_prior, the tracker's averaged tilt
-    (None: this frame's own), in place of the scale.
+    (None: this frame's own), in place of the scale. gap_bias: the fitted outward bias of the
+    whole end markers' gap (m along the bar, perspective.fit_tilt); an end whose centre is a
+    centroid gives y at the depth d B / (B + gap_bias), one whose centre comes from its edge
+    (PARTIAL: the edge is where the marker ends, no slanted view moves it) at d.
     """
     jaw = obs.jaw
     if jaw is None:
@@ -265,10 +268,14 @@ def measure_grasp(
             tilt, tilt_weight = solve_tilt(line, r_top, r_bottom, geom.marker_baseline, depth, a0)
             tilt_frame = (*map(float, line.m), *map(float, line.e), r_top, r_bottom)
         a = tilt_prior if tilt_prior is not None else (tilt if math.isfinite(tilt) else 0.0)
+        B = geom.marker_baseline
+        centroid_depth = depth * B / (B + gap_bias)
         if top is not None:
-            ys.append(geom.marker_inset + line.along_bar(r_top, a, depth))
+            d_top = depth if top.state == PARTIAL else centroid_depth
+            ys.append(geom.marker_inset + line.along_bar(r_top, a, d_top))
         if bottom is not None:
-            ys.append(geom.bar_length - geom.marker_inset + line.along_bar(r_bottom, a, depth))
+            d_bottom = depth if bottom.state == PARTIAL else centroid_depth
+            ys.append(geom.bar_length - geom.marker_inset + line.along_bar(r_bottom, a, d_bottom))
     else:
         if top is not None:
             ys.append(geom.marker_inset + (top.a + top.b * k - s_jaw) / k)
@@ -391,15 +398,13 @@ class BarTracker:
             return None
         return sum(self._scales) / len(self._scales)
 
-    def _view_for_y(self) -> PinholeView | None:
-        """The view y is solved with: the contact's depth at which the fitted frames' gap is the
-        baseline (the end markers' centroids sit outward by about their slant, as if the bar
-        were nearer by that much: perspective.py)."""
-        view = self.view
-        if view is None or self.tilt_prior() is None or self._fit is None:
-            return view
-        B = self.geometry.marker_baseline
-        return dataclasses.replace(view, contact_depth=view.contact_depth * B / (B + self._fit[1]))
+    def gap_bias(self) -> float:
+        """The end markers' centroids' common outward bias of their gap fitted with the tilt (m
+        along the bar; 0 before a fit): they sit outward by about their slant, as if the bar were
+        nearer (perspective.py)."""
+        if self.tilt_prior() is None or self._fit is None:
+            return 0.0
+        return self._fit[1]
 
     def _tilt_for_y(self) -> float | None:
         """The tilt y is solved with: the average, or before any frame has told it the prior's
@@ -429,8 +434,9 @@ class BarTracker:
             self.geometry,
             self._recent_reference(t),
             self._scale_prior(),
-            self._view_for_y(),
+            self.view,
             self._tilt_for_y(),
+            self.gap_bias(),
         )
         return self._step(t, m)
 
