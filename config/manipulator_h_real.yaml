@@ -72,3 +72,5 @@ base: manipulator_h.yaml
       perspective: true        # the bar tilts in the pads' plane, towards or away from the camera
       tilt_filter_window: 600
       tilt_std: 0.035          # about 2 deg: the prior; the bars of this file tilt up to 3 deg
+      gap_bias: 0.00342        # python -m regrasp_sim.calibration --config config/manipulator_h_real.yaml
+      gap_bias_std: 0.069      # (test_sim_calibration checks both against a new calibration)

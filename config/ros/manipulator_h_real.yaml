@@ -96,6 +96,8 @@
       perspective: true
       tilt_filter_window: 600
       tilt_std: 0.035
+      gap_bias: 0.00342
+      gap_bias_std: 0.069
     realism:
       arm_profile: manipulator_h
       arm: true

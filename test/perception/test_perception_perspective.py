@@ -160,8 +160,10 @@ def _frame(tilt: float, y: float, outward: float = 0.0):
     )
 
 
-def _tracker(real):
-    tracker = build_tracker(real.bar, real.tracker)
+def _tracker(real, gap_bias: float = 0.0, gap_bias_std: float = 1.0):
+    """A tracker on VIEW; uncalibrated unless told the markers' gap bias."""
+    cfg = dataclasses.replace(real.tracker, gap_bias=gap_bias, gap_bias_std=gap_bias_std)
+    tracker = build_tracker(real.bar, cfg)
     tracker.view = VIEW
     return tracker
 
@@ -224,3 +226,23 @@ def test_the_tilts_prior_holds_an_upright_bar_where_frames_tell_little(real):
         weak._step(0.01 * k, _frame(0.04, float(y_mid)))  # at mid-bar
     assert strong.tilt_prior() == pytest.approx(math.sin(0.04), rel=0.02)
     assert abs(weak.tilt_prior()) < 0.2 * 0.04
+
+
+def test_a_calibrated_gap_bias_tells_the_tilt_from_a_short_regrasp(real):
+    """A regrasp that stays near mid-bar (y 0.19-0.23 m) gives frames whose gap hardly depends on
+    the tilt, while y there does (about 0.7 mm per degree): the fit alone cannot tell the tilt from
+    the markers' gap bias. With the bias calibrated (tracker.gap_bias), it can."""
+    tilt, outward = math.radians(2.9), 0.0036
+    frames = [_frame(tilt, y, outward) for y in np.linspace(0.19, 0.23, 8)]
+    alone, calibrated = _tracker(real), _tracker(real, gap_bias=outward, gap_bias_std=0.07)
+    for k, m in enumerate(frames):
+        alone._step(0.05 * k, m)
+        calibrated._step(0.05 * k, m)
+    err_alone = abs(math.asin(alone.tilt_prior()) - tilt)
+    err_calibrated = abs(math.asin(calibrated.tilt_prior()) - tilt)
+    print(
+        f"tilt error alone {math.degrees(err_alone):.2f} deg, "
+        f"calibrated {math.degrees(err_calibrated):.2f} deg"
+    )
+    assert err_alone > math.radians(0.7)
+    assert err_calibrated < math.radians(0.2)

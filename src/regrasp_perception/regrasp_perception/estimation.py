@@ -47,7 +47,7 @@ TILT_SAMPLE_SPACING_PX = 1.0
 # How far a marker centre is off in pixels (binary masks: about a fifth of a pixel to half a pixel),
 # for what one frame's tilt is worth against the tilt's prior.
 CENTRE_NOISE_PX = 0.3
-# The prior of the end markers' common gap bias (perspective.py), pixels.
+# The prior of the end markers' common gap bias (perspective.py) of an uncalibrated tracker, px.
 GAP_BIAS_STD_PX = 1.0
 # y may leave [0, L] by this fraction of L (the jaw marker's width, rounding) before it is refused.
 Y_MARGIN_FRACTION = 0.05
@@ -336,6 +336,8 @@ class BarTracker:
         scale_window: int = 1,
         tilt_window: int = 600,
         tilt_std: float = 0.035,
+        gap_bias: float = 0.0,
+        gap_bias_std: float = GAP_BIAS_STD_PX,
     ) -> None:
         if not (scale_memory >= 0.0):
             raise ValueError(f"scale_memory must be >= 0 s, got {scale_memory!r}")
@@ -345,7 +347,13 @@ class BarTracker:
             raise ValueError(f"tilt_window must be an integer >= 1, got {tilt_window!r}")
         if not (0.0 < tilt_std < math.pi / 2):
             raise ValueError(f"tilt_std must be in (0, pi/2) rad, got {tilt_std!r}")
+        if not math.isfinite(gap_bias):
+            raise ValueError(f"gap_bias must be finite, got {gap_bias!r}")
+        if not (gap_bias_std > 0.0 and math.isfinite(gap_bias_std)):
+            raise ValueError(f"gap_bias_std must be finite and > 0 px, got {gap_bias_std!r}")
         self.tilt_std = float(tilt_std)
+        self.gap_bias_prior = float(gap_bias)  # a share of the end markers' gap
+        self.gap_bias_std = float(gap_bias_std)
         self.detector = detector
         self.geometry = geometry
         self.velocity = velocity
@@ -369,8 +377,8 @@ class BarTracker:
 
     def tilt_prior(self) -> float | None:
         """The tilt of recent frames, fitted with the end markers' common gap bias
-        (perspective.fit_tilt), drawn towards an upright bar (tilt_std) and no bias
-        (GAP_BIAS_STD_PX) as far as the frames tell little (None: no frame yet).
+        (perspective.fit_tilt), drawn towards an upright bar (tilt_std) and the calibrated bias
+        (gap_bias, within gap_bias_std) as far as the frames tell little (None: no frame yet).
 
         A frame's gap is off by about sqrt(2) CENTRE_NOISE_PX, in metres at the contact's depth,
         so a prior of standard deviation sigma weighs as much as 2 (noise / sigma)^2 frames."""
@@ -382,13 +390,14 @@ class BarTracker:
             noise = CENTRE_NOISE_PX * px
             priors = (
                 2.0 * (noise / self.tilt_std) ** 2,
-                2.0 * (noise / (GAP_BIAS_STD_PX * px)) ** 2,
+                2.0 * (noise / (self.gap_bias_std * px)) ** 2,
             )
             frames = np.array(self._tilts)
             B, d = self.geometry.marker_baseline, view.contact_depth
-            a, b = fit_tilt(frames, B, d, *priors, start=self._fit or (0.0, 0.0))
+            b0 = self.gap_bias_prior * B
+            a, b = fit_tilt(frames, B, d, *priors, start=self._fit, b_prior=b0)
             if not math.isfinite(a) and self._fit is not None:  # lost from the last fit
-                a, b = fit_tilt(frames, B, d, *priors)
+                a, b = fit_tilt(frames, B, d, *priors, b_prior=b0)
             self._fit = (a, b) if math.isfinite(a) else None
             self._fit_stale = False
         return None if self._fit is None else self._fit[0]
@@ -400,10 +409,10 @@ class BarTracker:
 
     def gap_bias(self) -> float:
         """The end markers' centroids' common outward bias of their gap fitted with the tilt (m
-        along the bar; 0 before a fit): they sit outward by about their slant, as if the bar were
-        nearer (perspective.py)."""
+        along the bar; the calibrated one before a fit): they sit outward by about their slant,
+        as if the bar were nearer (perspective.py)."""
         if self.tilt_prior() is None or self._fit is None:
-            return 0.0
+            return self.gap_bias_prior * self.geometry.marker_baseline
         return self._fit[1]
 
     def _tilt_for_y(self) -> float | None:

@@ -155,15 +155,17 @@ def fit_tilt(
     depth: float,
     p_tilt: float,
     p_bias: float,
-    start: tuple[float, float] = (0.0, 0.0),
+    start: tuple[float, float] | None = None,
+    b_prior: float = 0.0,
 ) -> tuple[float, float]:
     """(a_z, b): the tilt and the ends' common gap bias (m along the bar) that minimise
 
-        sum_i (gap_i(a_z) - b)^2 + p_tilt a_z^2 + p_bias b^2
+        sum_i (gap_i(a_z) - b)^2 + p_tilt a_z^2 + p_bias (b - b_prior)^2
 
     over the frames (rows as in frame_gaps; p_tilt, p_bias: the priors' weights in frames' worth
-    of squared gap error), by Gauss-Newton from `start`."""
-    a, b = start
+    of squared gap error; b_prior: a calibrated bias), by Gauss-Newton from `start` (None: an
+    upright bar and b_prior)."""
+    a, b = start if start is not None else (0.0, b_prior)
     h = 1e-6
     n = float(len(frames))
     for _ in range(FIT_STEPS):
@@ -176,7 +178,7 @@ def fit_tilt(
         # normal equations of the step (da, db): Jacobian rows (g_i, -1)
         s_aa, s_ab, s_bb = float(g @ g) + p_tilt, -float(g.sum()), n + p_bias
         t_a = -(float(g @ r) + p_tilt * a)
-        t_b = -(-float(r.sum()) + p_bias * b)
+        t_b = -(-float(r.sum()) + p_bias * (b - b_prior))
         det = s_aa * s_bb - s_ab * s_ab
         if not det > 0.0:
             return math.nan, math.nan

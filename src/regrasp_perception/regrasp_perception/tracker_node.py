@@ -83,6 +83,8 @@ def build_tracker(bar, tracker) -> BarTracker:
         scale_window=tracker.scale_filter_window,
         tilt_window=tracker.tilt_filter_window,
         tilt_std=tracker.tilt_std,
+        gap_bias=tracker.gap_bias,
+        gap_bias_std=tracker.gap_bias_std,
     )
 
 

@@ -104,6 +104,24 @@ class Tracker:
         hi=0.5,
         default=0.035,
     )
+    gap_bias: float = spec(
+        "How far outward the end markers' centroids sit (pinhole model), as a share of their "
+        "gap: the bias's prior, fitted with the tilt (0: none known). A calibration, the fit of "
+        "a sweep of the bar over its length in front of the camera "
+        "(regrasp_sim.calibration.marker_gap_bias)",
+        lo=-0.05,
+        hi=0.05,
+        default=0.0,
+    )
+    gap_bias_std: float = spec(
+        "The gap bias prior's standard deviation (pinhole model): 1 px for an uncalibrated "
+        "tracker, the calibration's spread for a calibrated one",
+        unit="px",
+        lo=0.0,
+        lo_open=True,
+        hi=100.0,
+        default=1.0,
+    )
     top_marker_hsv_lo: list[int] = spec(
         "Top end marker (red) HSV lower bound, OpenCV units (H 0-179; H lo > hi wraps through 0)",
         lo=0,
