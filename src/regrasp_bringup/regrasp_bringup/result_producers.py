@@ -162,7 +162,7 @@ def _only(label: str) -> tuple[str, ...]:
     return tuple(out)
 
 
-def _one_collect(out: Path) -> dict:
+def _one_collect(out: Path, n: str = ONE_AT_A_TIME_N) -> dict:
     rows = {}
     for label in LABELS:
         cs = _sweep_collect(out / label)["controllers"]
@@ -170,20 +170,20 @@ def _one_collect(out: Path) -> dict:
             name: {k: c[k] for k in ("within_1mm", "within_2mm", "dropped", "n", "error_m")}
             for name, c in cs.items()
         }
-    return {"n": int(ONE_AT_A_TIME_N), "rows": rows}
+    return {"n": int(n), "rows": rows}
 
 
 BUDGET_CONTROLLER = "regrasp"
 
 
-def _budget_table(s: dict) -> str:
+def _budget_table(s: dict, where: str = "the same runs") -> str:
     """The final position's error budget of BUDGET_CONTROLLER: each part's |error| percentiles
     and how far its p95 lies above the ideal parts' (the 'none' row)."""
     if BUDGET_CONTROLLER not in s["rows"]["none"]:
         return ""
     base = s["rows"]["none"][BUDGET_CONTROLLER]["error_m"]["p95"]
     lines = [
-        f"Error budget of `{BUDGET_CONTROLLER}` (the same runs):\n",
+        f"Error budget of `{BUDGET_CONTROLLER}` ({where}):\n",
         "| imperfections on | within 1 mm | \\|error\\| p50 / p95 (mm) | p95 above the ideal "
         "parts' (mm) |\n|---|---|---|---|",
     ]
@@ -247,6 +247,37 @@ register(
 )
 
 # ---- the simulator with the tracker in the loop --------------------------------------------------
+# The error budget on the simulator, where the tracker's own errors add to the parts': 6 rows of
+# SIM_BUDGET_N draws, about 8 min on two free cores.
+SIM_BUDGET_N = "30"
+register(
+    Producer(
+        name="sim_one_at_a_time",
+        description="simulator with the tracker in the loop, config/manipulator_h_real.yaml, "
+        f"+-30 % mass, +-20 % mu and nu, {TOLD}, {SIM_BUDGET_N} draws per row: no imperfection, "
+        "each part's alone, all; regrasp",
+        commands=tuple(
+            real_sweep(
+                SIM_BUDGET_N,
+                "--workers",
+                "2",
+                "--quiet",
+                "--no-plots",
+                "--controllers",
+                BUDGET_CONTROLLER,
+                *_only(label),
+                "--out",
+                f"{{out}}/{label}",
+                plant="sim",
+            )
+            for label in LABELS
+        ),
+        collect=lambda out: _one_collect(out, SIM_BUDGET_N),
+        table=lambda s: _budget_table(s, f"the simulator, {SIM_BUDGET_N} draws a row"),
+        heavy=True,
+    )
+)
+
 register(
     Producer(
         name="sim_real",
