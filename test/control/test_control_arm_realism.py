@@ -137,6 +137,23 @@ def test_the_impulse_lasts_until_a_late_arm_moves():
     assert c.phase == Phase.ENERGY_PUMPING and v == 0.0
 
 
+def test_a_re_toss_begun_while_the_catchs_motion_dies_out_waits_for_the_impulses_answer():
+    """The catch's motion may still carry the gripper up at a few mm/s when the re-toss begins
+    (a slow arm): that is not the arm answering the impulse. Taking it for one ended the impulse
+    after 1 ms, the energy pumping saw the rise 'stall' before the arm answered, and released the
+    bar with no energy (a simulator draw fell 0.18 m and ended 225 mm below its goal)."""
+    c = RegraspController(P_REAL, "regrasp")
+    c.start(0.2)
+    dt, t = P_REAL.control_period, 0.0
+    drift = 0.006  # m/s, above IMPULSE_ANSWER_SHARE of the impulse's ideal answer (5 mm/s)
+    while t < 0.02:
+        c.step(meas(t, v_w=drift))
+        t += dt
+    assert c.phase == Phase.IMPULSE
+    c.step(meas(t, v_w=drift + 0.01))  # the arm answers
+    assert c.phase == Phase.ENERGY_PUMPING
+
+
 def test_an_arm_that_does_not_move_under_the_impulse_aborts_into_the_hold():
     c = RegraspController(P_REAL, "regrasp")
     c.start(0.2)

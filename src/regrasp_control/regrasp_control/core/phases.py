@@ -70,6 +70,7 @@ class TossState:
     rise: RiseMonitor = field(default_factory=RiseMonitor)  # stall watch of the energy pumping
     last_accel: float = 0.0  # the law's (14) last command, m/s^2
     t_start: float = math.nan
+    v_start: float = 0.0  # the gripper's speed when it began (the catch's motion dying out), m/s
     target: float = math.nan  # its catch point
     aim: float = math.nan  # the catch point its energy goal was computed for
 

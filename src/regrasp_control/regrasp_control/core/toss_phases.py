@@ -20,7 +20,8 @@ from regrasp_control.core.phases import (
 )
 
 # impulse_until_moving: the impulse ends once the gripper rises at this share of the speed it gives
-# an ideal arm (an ideal arm's answer after energy.impulse_duration, whatever its gain error).
+# an ideal arm (an ideal arm's answer after energy.impulse_duration, whatever its gain error), more
+# than it did when the toss began (a re-toss starts while the catch's motion dies out).
 IMPULSE_ANSWER_SHARE = 0.5
 
 
@@ -44,7 +45,7 @@ class Impulse(PhaseController):
             if not ctl.options.impulse_until_moving:
                 return ctl.enter(m, Phase.ENERGY_PUMPING, f"impulse of {p.impulse_duration} s done")
             v_kick = IMPULSE_ANSWER_SHARE * impulse_velocity(p.delta, p.impulse_duration)
-            if m.gripper_velocity >= v_kick:
+            if m.gripper_velocity - max(run.toss.v_start, 0.0) >= v_kick:
                 return ctl.enter(
                     m,
                     Phase.ENERGY_PUMPING,

@@ -145,6 +145,7 @@ def _aim(ctl: Tosser, run: Run, y: float, target: float) -> float:
 def _reset_for_toss(run: Run, m: Measurement) -> None:
     """The run's memory of the last toss and slide, cleared for a new toss from m."""
     run.toss.t_start = m.t
+    run.toss.v_start = m.gripper_velocity if math.isfinite(m.gripper_velocity) else 0.0
     run.slide.rest_since, run.slide.rest_y, run.slide.integral = math.nan, math.nan, 0.0
     run.estimates.slid, run.estimates.rest_ref, run.estimates.rest_stamp = False, math.nan, math.nan
     run.flight.t_release = math.nan
