@@ -18,6 +18,7 @@
   <exec_depend>python3-pybullet-pip</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>regrasp_description</exec_depend>
+  <exec_depend>regrasp_perception</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>
