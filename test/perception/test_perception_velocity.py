@@ -161,7 +161,7 @@ def test_bad_parameters_are_refused(kwargs, match):
 SIM_CONFIGS = sorted(
     p
     for p in (Path(__file__).resolve().parents[2] / "config").glob("*.yaml")
-    if "tracker:" in p.read_text() or "base:" in p.read_text()
+    if any(key in p.read_text() for key in ("tracker:", "base:"))
 )
 
 

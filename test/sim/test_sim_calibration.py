@@ -10,7 +10,7 @@ import pytest
 
 from regrasp_common.config import load_config
 from regrasp_sim import calibration
-from regrasp_sim.scene import Scene
+from regrasp_sim.scene import bar_tilt, world_of
 
 CONFIG = os.path.join(os.path.dirname(__file__), "..", "..", "config", "manipulator_h_real.yaml")
 
@@ -32,18 +32,7 @@ def test_the_files_gap_bias_is_what_a_new_calibration_finds(cfg):
 def test_the_sweep_fits_the_grasps_tilt(cfg):
     # the calibration's own fit, with no prior on the bias, finds the tilt the grasp drew
     a, share = calibration.sweep_fit(cfg, 7)
-    scene = Scene(
-        cfg.bar,
-        cfg.friction,
-        dataclasses.replace(cfg.sim, seed=7),
-        cfg.camera,
-        jaws=cfg.jaws,
-        realism=cfg.realism,
-    )
-    try:
-        tilt = scene.tilt
-    finally:
-        scene.close()
+    tilt = bar_tilt(world_of(cfg.realism, 7), 7)  # what the scene of sim.seed 7 turns the bar by
     assert abs(math.degrees(tilt)) > 1.0
     assert abs(math.degrees(-math.asin(a) - tilt)) < 0.2
     assert share > 0.0
